@@ -1,5 +1,7 @@
-"""Smoke test of the FMPy co-simulation master (examples/cosim_fmpy.py): Vehicle.fmu +
-WheelRail.fmu, Gauss-Seidel with input interpolation.
+"""Co-simulation masters for Vehicle.fmu + WheelRail.fmu: FMPy (examples/cosim_fmpy.py,
+Gauss-Seidel with input interpolation), libcosim driven by the OSP system structure file
+(examples/cosim_libcosim.py, examples/osp/OspSystemStructure.xml) and Ecos through ecospy
+(examples/ecospy_cosim.py), the last two against the monolithic reference.
 
 Needs target/fmu/WheelRail.fmu (`cargo fmu`) and target/fmu/Vehicle.fmu (`cargo fmu
 --vehicle`; built here when missing). WHEELRAIL_FMU / VEHICLE_FMU override the paths.
@@ -59,18 +61,78 @@ def test_coupled_run_starts_at_rest_and_converges_at_second_order(fmus):
     assert 1.6 < order < 3.0, (d1, d2, order)
 
 
-def test_libcosim_runs_the_pair_and_agrees_with_the_fmpy_master(fmus):
-    # libcosimpy (OSP libcosim) from PyPI: Jacobi with zero-order hold, so it differs from
-    # the interpolating Gauss-Seidel master by O(H).
-    spec = importlib.util.spec_from_file_location("cosim_libcosim", REPO / "examples" / "cosim_libcosim.py")
+def load(name):
+    spec = importlib.util.spec_from_file_location(name, REPO / "examples" / f"{name}.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
-    stop, h = 0.04, 2e-4
-    osp = module.cosimulate(*fmus, step=h, stop=stop)
-    fmpy = load_example().cosimulate(*fmus, step=h, stop=stop)
-    assert len(osp["t"]) == int(round(stop / h))
-    np.testing.assert_allclose(osp["t"], fmpy["t"][1:], atol=1e-12)
-    span = np.ptp(fmpy["N_left"])
+    return module
+
+
+@pytest.fixture(scope="module")
+def monolithic_csv():
+    """The monolithic reference (t, N_left, N_right every 1e-4 s over 0.1 s) that
+    tests/coupling.rs writes; written here by its cheapest test when missing (scripts/test.sh
+    runs the Rust tests first)."""
+    path = REPO / "target" / "coupling" / "monolithic_contact_force.csv"
+    if not path.is_file():
+        subprocess.run(["cargo", "test", "--release", "--test", "coupling",
+                        "initialization_starts_at_the_monolithic_rest"], cwd=REPO, check=True)
+    ref = np.loadtxt(path, delimiter=",", skiprows=1)
+    assert ref.shape[1] == 3 and abs(ref[-1, 0] - 0.1) < 1e-9, ref.shape
+    return path
+
+
+# libcosim and Ecos both run the fixed-step Jacobi scheme with zero-order hold: order 1 in H
+# (docs/coupling.md, section 6). Runs over the reference's whole 0.1 s.
+STOP = 0.1
+
+
+def test_osp_file_holds_the_coupled_rest_position(fmus):
+    libcosim = load("cosim_libcosim")
+    rest = libcosim.file_rest_position()
+    z = load("cosim_fmpy").rest_position(*fmus)
+    for simulator in ("vehicle", "wheelrail"):
+        # The fixed point stops at |F - F*| < 1e-9 of the weight, i.e. ~1e-10 m.
+        np.testing.assert_allclose(rest[simulator], z, rtol=0, atol=1e-9,
+                                   err_msg="run examples/cosim_libcosim.py --write-rest")
+    # About -(m_b + m_c) g / (2 k_cz) = -0.0389 m plus the contact and track deflection.
+    assert all(-0.045 < zi < -0.035 for zi in z), z
+
+
+def test_libcosim_from_the_osp_file_converges_to_the_monolithic_reference(fmus, monolithic_csv):
+    libcosim = load("cosim_libcosim")
+    runs = {h: libcosim.cosimulate(*fmus, step=h, stop=STOP) for h in (4e-4, 2e-4)}
+    r = runs[2e-4]
+    if Path(fmus[0]).resolve() == libcosim.DEFAULT_WHEELRAIL.resolve():
+        # At the file's own base step and FMUs, the committed file itself was run.
+        assert r["osp_file"] == str(libcosim.OSP_FILE)
+    assert len(r["t"]) == int(round(STOP / 2e-4))
+    ref = np.loadtxt(monolithic_csv, delimiter=",", skiprows=1)
+    span = np.ptp(ref[:, 1])
     assert span > 1e3
-    worst = np.max(np.abs(osp["N_left"] - fmpy["N_left"][1:]))
-    assert worst < 0.05 * span, (worst, span)
+    errors = {h: libcosim.error_against(run, monolithic_csv) for h, run in runs.items()}
+    assert errors[2e-4] < 0.05 * span, (errors, span)
+    order = np.log2(errors[4e-4] / errors[2e-4])
+    assert 0.65 < order < 1.35, (errors, order)
+    # The API-built system is the same system: identical results.
+    api = libcosim.cosimulate(*fmus, step=2e-4, stop=STOP, api=True)
+    np.testing.assert_allclose(api["N_left"], r["N_left"], rtol=1e-12, atol=0)
+
+
+def test_ecospy_runs_the_same_system(fmus, monolithic_csv):
+    ecos = load("ecospy_cosim")
+    libcosim = load("cosim_libcosim")
+    h = 2e-4
+    r = ecos.cosimulate(*fmus, step=h, stop=STOP)
+    np.testing.assert_allclose(r["t"], np.arange(len(r["t"])) * h, atol=1e-9)
+    assert len(r["t"]) == int(round(STOP / h)) + 1
+    ref = np.loadtxt(monolithic_csv, delimiter=",", skiprows=1)
+    # Starts at the coupled rest (the monolithic rest, to the fixed point's tolerance).
+    np.testing.assert_allclose([r["N_left"][0], r["N_right"][0]], ref[0, 1:], rtol=1e-6)
+    span = np.ptp(ref[:, 1])
+    error = libcosim.error_against(r, monolithic_csv)
+    assert error < 0.05 * span, (error, span)
+    # Same scheme as libcosim (Jacobi, zero-order hold), so the same numbers up to
+    # floating-point noise.
+    osp = libcosim.cosimulate(*fmus, step=h, stop=STOP)
+    np.testing.assert_allclose(r["N_left"][1:], osp["N_left"], rtol=0, atol=1e-6 * span)
