@@ -10,6 +10,8 @@
 use std::path::PathBuf;
 use std::sync::LazyLock;
 
+use crate::fmi2::static_table::StaticTable;
+
 use crate::fmi2::slave::*;
 use crate::model::creep::{KalkerSource, TangentialLaw};
 use crate::model::hertz::HertzContact;
@@ -983,9 +985,30 @@ fn build_table() -> Vec<Row> {
     t.rows
 }
 
-static TABLE: LazyLock<Vec<Row>> = LazyLock::new(build_table);
-static VARIABLES: LazyLock<Vec<ScalarVariable>> =
-    LazyLock::new(|| TABLE.iter().map(|r| r.meta).collect());
+/// Capacity of the two static tables (rows; 127 today). The rows live in the library's
+/// static storage, not on the heap, so nothing is left behind when an importer `dlclose`s
+/// the library (docs/reliability.md, F3); a test checks the table fits.
+const TABLE_CAPACITY: usize = 256;
+
+static TABLE: StaticTable<Row, TABLE_CAPACITY> = StaticTable::new(build_table);
+static VARIABLES: StaticTable<ScalarVariable, TABLE_CAPACITY> =
+    StaticTable::new(|| TABLE.iter().map(|r| r.meta).collect());
+
+#[cfg(test)]
+mod static_table_tests {
+    use super::{TABLE, TABLE_CAPACITY, VARIABLES};
+
+    /// Both tables fit their static storage (else they would spill to a leaked heap block).
+    #[test]
+    fn tables_fit_their_static_storage() {
+        assert!(TABLE.len() <= TABLE_CAPACITY, "{} rows", TABLE.len());
+        assert!(TABLE.is_inline() && VARIABLES.is_inline());
+        assert_eq!(VARIABLES.len(), TABLE.len());
+        assert!(TABLE
+            .windows(2)
+            .all(|w| w[0].meta.value_reference < w[1].meta.value_reference));
+    }
+}
 
 static MODEL_INFO: LazyLock<ModelInfo> = LazyLock::new(|| {
     ModelInfo {
@@ -995,7 +1018,7 @@ static MODEL_INFO: LazyLock<ModelInfo> = LazyLock::new(|| {
     author: "WheelRail team",
     version: env!("CARGO_PKG_VERSION"),
     generation_tool: concat!("wheelrail ", env!("CARGO_PKG_VERSION"), " (Rust)"),
-    variables: VARIABLES.as_slice(),
+    variables: &VARIABLES,
     units: crate::units::UNITS,
     log_categories: &[
         ("logContact", "Loss and recovery of wheel-rail contact"),

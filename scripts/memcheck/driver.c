@@ -1,7 +1,9 @@
 /* Full FMI 2.0 CS lifecycle of a packaged WheelRail.so, loaded with dlopen like an importer
  * does; run under valgrind by scripts/memcheck.sh.
- *   driver <path/to/WheelRail.so> <file:-URI of resources/> <GUID> [LOADS [close|keep]]
- * LOADS (default 1) times: dlopen, the lifecycle, and dlclose unless "keep".
+ *   driver <path/to/WheelRail.so> <file:-URI of resources/> <GUID> [LOADS [close|keep [full|short]]]
+ * LOADS (default 1) times: dlopen, the lifecycle, and dlclose unless "keep". "short" runs a
+ * reduced lifecycle per load (instantiate, initialize, 10 steps, get, set, terminate, free)
+ * so that many load/unload cycles stay fast under valgrind.
  * Exit code 0 when every call returned the expected status. */
 #include <dlfcn.h>
 #include <stdarg.h>
@@ -53,17 +55,19 @@ static int failures = 0;
   fprintf(stderr, "line %d: %s returned %d, expected %d\n", __LINE__, #call, s_, want); failures++; } } while (0)
 
 static int lifecycle(char **argv);
+static int short_lifecycle(char **argv);
 
 int main(int argc, char **argv) {
   if (argc < 4) { fprintf(stderr, "usage: driver SO URI GUID [LOADS [close|keep]]\n"); return 2; }
   int loads = argc > 4 ? atoi(argv[4]) : 1;
   int close_lib = !(argc > 5 && strcmp(argv[5], "keep") == 0);
+  int brief = argc > 6 && strcmp(argv[6], "short") == 0;
   int rc = 0;
   for (int i = 0; i < loads; i++) {
-    rc |= lifecycle(argv);
+    rc |= brief ? short_lifecycle(argv) : lifecycle(argv);
     if (close_lib) dlclose(lib);
   }
-  printf("%d load(s), dlclose %s\n", loads, close_lib ? "yes" : "no");
+  printf("%d load(s), dlclose %s, %s lifecycle\n", loads, close_lib ? "yes" : "no", brief ? "short" : "full");
   return rc;
 }
 
@@ -156,5 +160,37 @@ static int lifecycle(char **argv) {
   }
   freeinst(NULL);
   printf("lifecycle done: 3 rounds x 2 instances, %d log messages, %d failures\n", messages, failures);
+  return failures ? 1 : 0;
+}
+
+/* One instance through the states that build every lazily initialized table: instantiate,
+ * set a parameter, initialize, 10 steps, get outputs, terminate, free. */
+static int short_lifecycle(char **argv) {
+  lib = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
+  if (!lib) { fprintf(stderr, "dlopen: %s\n", dlerror()); return 2; }
+  fmi2Component (*inst)(fmi2String, fmi2Type, fmi2String, fmi2String, const fmi2CallbackFunctions *, fmi2Boolean, fmi2Boolean) = sym("fmi2Instantiate");
+  void (*freeinst)(fmi2Component) = sym("fmi2FreeInstance");
+  fmi2Status (*setup)(fmi2Component, fmi2Boolean, fmi2Real, fmi2Real, fmi2Boolean, fmi2Real) = sym("fmi2SetupExperiment");
+  fmi2Status (*enter)(fmi2Component) = sym("fmi2EnterInitializationMode");
+  fmi2Status (*exit_)(fmi2Component) = sym("fmi2ExitInitializationMode");
+  fmi2Status (*terminate)(fmi2Component) = sym("fmi2Terminate");
+  fmi2Status (*getReal)(fmi2Component, const fmi2ValueReference *, size_t, fmi2Real *) = sym("fmi2GetReal");
+  fmi2Status (*setReal)(fmi2Component, const fmi2ValueReference *, size_t, const fmi2Real *) = sym("fmi2SetReal");
+  fmi2Status (*doStep)(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean) = sym("fmi2DoStep");
+  fmi2CallbackFunctions cb = {logger, calloc, free, NULL, NULL};
+  const fmi2ValueReference outs[] = {1000, 1001, 1010, 1050, 1095};
+  fmi2Real v[5];
+  fmi2Component a = inst("a", fmi2CoSimulation, argv[3], argv[2], &cb, 0, 1);
+  if (!a) { fprintf(stderr, "fmi2Instantiate returned NULL\n"); return 1; }
+  fmi2ValueReference vr_flat = 110;
+  fmi2Real flat = 0.5e-3;
+  EXPECT(setReal(a, &vr_flat, 1, &flat), fmi2OK);
+  EXPECT(setup(a, 0, 0.0, 0.0, 1, 1.0), fmi2OK);
+  EXPECT(enter(a), fmi2OK);
+  EXPECT(exit_(a), fmi2OK);
+  for (int k = 0; k < 10; k++) EXPECT(doStep(a, k * 1e-4, 1e-4, 1), fmi2OK);
+  EXPECT(getReal(a, outs, 5, v), fmi2OK);
+  EXPECT(terminate(a), fmi2OK);
+  freeinst(a);
   return failures ? 1 : 0;
 }

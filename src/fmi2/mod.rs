@@ -15,6 +15,7 @@ pub mod logger;
 pub mod slave;
 pub mod snapshot;
 pub mod state;
+pub mod static_table;
 pub mod types;
 pub mod uri;
 
