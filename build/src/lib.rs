@@ -23,6 +23,8 @@ use wheelrail::fmi2::slave::ModelInfo;
 use zip::write::SimpleFileOptions;
 use zip::{CompressionMethod, DateTime, ZipWriter};
 
+pub mod toolchain;
+
 /// What to package.
 #[derive(Debug, Clone)]
 pub struct PackageSpec {

@@ -2,7 +2,8 @@
 //!
 //! ```text
 //! cargo fmu                       build (release) and package the FMU
-//! cargo fmu --no-build            package the already-built target/release/libwheelrail.so
+//! cargo fmu --no-build            package the already-built libwheelrail.so
+//! cargo fmu --zig | --no-zig      require cargo-zigbuild (glibc 2.17 baseline) / host build
 //! cargo fmu --out PATH            write the FMU to PATH instead of target/fmu/<id>.fmu
 //! cargo fmu --write-description   write modelDescription/modelDescription.xml
 //! cargo fmu --check-description   exit 1 if modelDescription/modelDescription.xml is stale
@@ -12,13 +13,16 @@
 //! ```
 //! Options of `run`: `--no-build`, `--stop SECONDS`, `--step SECONDS`, `--set NAME=VALUE`
 //! (any parameter of the variable table, repeatable), `--results DIR` (default `results/`).
+//! The shared library is built with cargo-zigbuild for `x86_64-unknown-linux-gnu.2.17` when
+//! cargo-zigbuild and zig are found, else with the host toolchain and a warning
+//! (`toolchain.rs`; `WHEELRAIL_ZIG=1|0` forces either, as `--zig`/`--no-zig` do).
 //! (`cargo fmu` is an alias in `.cargo/config.toml` for
 //! `cargo run --release -q -p fmu-packager --`.)
 
 mod vehicle;
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, ExitCode};
+use std::process::ExitCode;
 
 use wheelrail::description::try_model_description_xml;
 
@@ -26,13 +30,14 @@ mod plot;
 mod run;
 mod sensitivity;
 
+use fmu_packager::toolchain::{self, ZigChoice};
 use fmu_packager::{
-    cargo_program, cargo_workspace, description_is_current, package_fmu, platform_dir,
-    write_description, PackError, PackageSpec,
+    cargo_workspace, description_is_current, package_fmu, platform_dir, write_description,
+    PackError, PackageSpec,
 };
 
-const USAGE: &str = "usage: cargo fmu [--no-build] [--out PATH] | --write-description | \
-     --check-description\n       cargo fmu run [--no-build] [--stop S] [--step S] [--set NAME=VALUE]... \
+const USAGE: &str = "usage: cargo fmu [--no-build] [--zig|--no-zig] [--out PATH] | --write-description | \
+     --check-description\n       cargo fmu run [--no-build] [--zig|--no-zig] [--stop S] [--step S] [--set NAME=VALUE]... \
      [--results DIR]\n       cargo fmu sensitivity [--results DIR]";
 
 /// The committed copy of the model description, relative to the workspace root.
@@ -41,10 +46,12 @@ const DESCRIPTION_PATH: &str = "modelDescription/modelDescription.xml";
 enum Action {
     Package {
         build: bool,
+        zig: ZigChoice,
         out: Option<PathBuf>,
     },
     Run {
         build: bool,
+        zig: ZigChoice,
         scenario: run::Scenario,
         results: Option<PathBuf>,
     },
@@ -62,6 +69,7 @@ fn parse_args() -> Result<Action, String> {
         args.next();
     }
     let mut build = true;
+    let mut zig = ZigChoice::from_env().map_err(|e| e.to_string())?;
     let mut out = None;
     let mut action = None;
     let subcommand = match args.peek().map(String::as_str) {
@@ -84,6 +92,8 @@ fn parse_args() -> Result<Action, String> {
         while let Some(arg) = args.next() {
             match arg.as_str() {
                 "--no-build" if name == "run" => build = false,
+                "--zig" if name == "run" => zig = ZigChoice::Require,
+                "--no-zig" if name == "run" => zig = ZigChoice::Never,
                 "--stop" if name == "run" => scenario.stop_time = number("--stop", args.next())?,
                 "--step" if name == "run" => scenario.step_size = number("--step", args.next())?,
                 "--set" if name == "run" => {
@@ -102,6 +112,7 @@ fn parse_args() -> Result<Action, String> {
         return Ok(if name == "run" {
             Action::Run {
                 build,
+                zig,
                 scenario,
                 results,
             }
@@ -112,6 +123,8 @@ fn parse_args() -> Result<Action, String> {
     while let Some(arg) = args.next() {
         match arg.as_str() {
             "--no-build" => build = false,
+            "--zig" => zig = ZigChoice::Require,
+            "--no-zig" => zig = ZigChoice::Never,
             "--out" => out = Some(PathBuf::from(args.next().ok_or("--out needs a path")?)),
             "--write-description" => action = Some(Action::WriteDescription),
             "--check-description" => action = Some(Action::CheckDescription),
@@ -119,26 +132,7 @@ fn parse_args() -> Result<Action, String> {
             other => return Err(format!("unknown argument {other:?}\n{USAGE}")),
         }
     }
-    Ok(action.unwrap_or(Action::Package { build, out }))
-}
-
-fn build_cdylib(root: &Path) -> Result<(), PackError> {
-    let status = Command::new(cargo_program())
-        .args(["build", "--release", "--lib", "-p", "wheelrail"])
-        .current_dir(root)
-        .status()
-        .map_err(|source| PackError::Io {
-            what: "running cargo build in",
-            path: root.to_owned(),
-            source,
-        })?;
-    if status.success() {
-        Ok(())
-    } else {
-        Err(PackError::Cargo(format!(
-            "cargo build --release --lib -p wheelrail failed ({status})"
-        )))
-    }
+    Ok(action.unwrap_or(Action::Package { build, zig, out }))
 }
 
 fn run(action: Action) -> Result<ExitCode, PackError> {
@@ -163,16 +157,17 @@ fn run(action: Action) -> Result<ExitCode, PackError> {
                 Ok(ExitCode::FAILURE)
             }
         }
-        Action::Package { build, out } => {
-            package(&workspace, info, &description, build, out)?;
+        Action::Package { build, zig, out } => {
+            package(&workspace, info, &description, build, zig, out)?;
             Ok(ExitCode::SUCCESS)
         }
         Action::Run {
             build,
+            zig,
             scenario,
             results,
         } => {
-            package(&workspace, info, &description, build, None)?;
+            package(&workspace, info, &description, build, zig, None)?;
             let out_dir = results.unwrap_or_else(|| workspace.root.join("results"));
             let resources = workspace.root.join("resources");
             let mut progress = run::percent_on_stderr("simulating");
@@ -206,18 +201,30 @@ fn package(
     info: &'static wheelrail::fmi2::slave::ModelInfo,
     description: &Path,
     build: bool,
+    zig: ZigChoice,
     out: Option<PathBuf>,
 ) -> Result<PathBuf, PackError> {
     platform_dir()?;
     // Refuse an invalid table before spending a release build on it.
     try_model_description_xml(info)?;
-    if build {
-        build_cdylib(&workspace.root)?;
-    }
+    let chain = toolchain::select(zig, &workspace.root)?;
+    let cdylib = if build {
+        eprintln!("building libwheelrail.so with {}", chain.describe());
+        toolchain::build_cdylib(
+            &chain,
+            &workspace.root,
+            &workspace.target_dir,
+            "wheelrail",
+            "wheelrail",
+            &[],
+        )?
+    } else {
+        toolchain::prebuilt_library(zig, &chain, &workspace.target_dir, "wheelrail")
+    };
     let resources = workspace.root.join("resources");
     let spec = PackageSpec {
         info,
-        cdylib: workspace.target_dir.join("release/libwheelrail.so"),
+        cdylib,
         resources: resources.is_dir().then_some(resources),
         out: out.unwrap_or_else(|| {
             workspace
