@@ -3,7 +3,7 @@
 # dlopens binaries/linux64/WheelRail.so extracted from target/fmu/WheelRail.fmu and runs
 # the full lifecycle (instantiate, set, initialize, step, FMU state get/serialize/
 # deserialize/set/free, directional derivative, an error at initialization and reset,
-# terminate, free; 3 rounds of 2 instances).
+# terminate, free; 3 rounds of 2 instances), then 1 and 50 load/unload cycles.
 # Passes when valgrind reports "definitely lost: 0 bytes" (or no leak at all), no invalid
 # read/write and no use of uninitialised values (--error-exitcode), and the driver saw
 # every expected status.
@@ -31,14 +31,23 @@ set +e
 rc=$?
 set -e
 grep -E "lifecycle done|definitely lost|indirectly lost|ERROR SUMMARY|All heap blocks were freed|Invalid (read|write)|uninitialised" "$WORK/valgrind.log" || true
-# 2. Information: 3 dlopen/dlclose cycles. Heap blocks owned by the library's lazily
-#    built statics (the variable table) are unreachable once the library is unmapped;
-#    reported per load, not a failure (docs/reliability.md, finding F3).
-set +e
-valgrind --leak-check=full "$WORK/driver" "$SO" "$URI" "$GUID" 3 close >"$WORK/valgrind-unload.log" 2>&1
-set -e
-lost=$(grep -o 'definitely lost: [0-9,]* bytes' "$WORK/valgrind-unload.log" | grep -o '[0-9,]*' | tr -d , || echo 0)
-echo "dlopen/dlclose x3: definitely lost ${lost:-0} bytes (~$(( ${lost:-0} / 3 )) bytes per load/unload cycle)"
+# 2. Unload: N dlopen/lifecycle/dlclose cycles (short lifecycle) for N = 1 and N = 50. The
+#    library's tables live in its static storage (src/fmi2/static_table.rs), so nothing may
+#    stay behind once it is unmapped: heap in use at exit must not grow with N (F3; before
+#    the fix 39,792 bytes per cycle).
+declare -A inuse
+for n in 1 50; do
+  set +e
+  valgrind --leak-check=full "$WORK/driver" "$SO" "$URI" "$GUID" $n close short >"$WORK/valgrind-unload-$n.log" 2>&1
+  urc=$?
+  set -e
+  [ $urc -eq 0 ] || { echo "memcheck FAILED: driver rc $urc with $n load cycles, log: $WORK/valgrind-unload-$n.log"; exit 1; }
+  inuse[$n]=$(grep -o 'in use at exit: [0-9,]* bytes' "$WORK/valgrind-unload-$n.log" | grep -o '[0-9,]*' | tr -d ,)
+  echo "dlopen/dlclose x$n: heap in use at exit ${inuse[$n]} bytes"
+done
+per=$(( (${inuse[50]} - ${inuse[1]}) / 49 ))
+echo "per load/unload cycle: $per bytes"
 if [ $rc -ne 0 ]; then echo "memcheck FAILED (rc $rc), log: $WORK/valgrind.log"; exit 1; fi
 if grep -q "definitely lost: [1-9]" "$WORK/valgrind.log"; then echo "memcheck FAILED: leak"; exit 1; fi
-echo "memcheck passed: definitely lost: 0, no invalid access (log: $WORK/valgrind.log)"
+if [ "$per" -gt 0 ]; then echo "memcheck FAILED: $per bytes kept per dlopen/dlclose cycle"; exit 1; fi
+echo "memcheck passed: definitely lost: 0, no invalid access, nothing kept per dlopen/dlclose (logs: $WORK/)"
