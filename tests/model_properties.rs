@@ -4,7 +4,8 @@
 //! (flat depth < 0.01 m, polygon |A| < 0.01 m), and for states near and far from the
 //! static equilibrium:
 //! - the system builds (the static equilibrium is found) unless the curve's quasi-static
-//!   load transfer unloads a wheel (then: the typed equilibrium error, never a panic);
+//!   load transfer or the spin creep moment lifts a wheel off (then: the typed equilibrium
+//!   error naming the wheel, never a panic);
 //! - the right-hand side is finite;
 //! - every normal force N is finite and >= 0;
 //! - where the creep force is saturated, |F_t| <= mu N (relative slack 1e-9);
@@ -14,6 +15,7 @@
 use proptest::prelude::*;
 use wheelrail::model::creep::{KalkerSource, TangentialLaw};
 use wheelrail::model::params::CurveDirection;
+use wheelrail::model::system::{PHI_W, Z_RR, Z_W};
 use wheelrail::model::{Parameters, State, WheelsetTrack, STATES};
 use wheelrail::simulation::{IntegratorKind, Simulation, SolverSettings};
 
@@ -171,17 +173,16 @@ proptest! {
         let sim = match Simulation::new(draw.p.clone(), &SolverSettings::default(), None, 0.0) {
             Ok(sim) => sim,
             Err(e) => {
-                // Known finding (regression test below, ignored): Newton also fails for
-                // strongly unbalanced but positive loads; tolerated below 1/4. And with a
-                // large contact angle and no saturation the spin creep force is a large
-                // fraction of N; its roll moment r F_y can outweigh the contact moment
-                // (d_c/2)(N_L - N_R), and then no equilibrium in contact exists at all.
-                let spin_dominated = draw.p.left.contact_angle.abs().max(draw.p.right.contact_angle.abs()) > 0.05
-                    && !draw.p.saturation;
+                // No equilibrium with both wheels in contact: the quasi-static load transfer
+                // of the curve, or (large contact angle, no saturation) the spin creep
+                // moment r F_y, is more than the contact loads can balance, and a wheel
+                // lifts off. The error names that reason; tests/model_equilibrium.rs checks
+                // independently that it is given exactly where no equilibrium exists.
+                let message = e.to_string();
                 prop_assert!(
-                    e.to_string().contains("equilibrium")
-                        && (fa.min(fb) <= 0.25 * fa.max(fb) || spin_dominated),
-                    "typed error for valid parameters: {e}; static loads {fa} {fb} N, speed {} m/s, R {} m, cant {} m",
+                    message.contains("static equilibrium not found")
+                        && (message.contains("lifts off") || message.contains("not pressed onto the rails")),
+                    "error for valid parameters: {e}; static loads {fa} {fb} N, speed {} m/s, R {} m, cant {} m",
                     draw.p.speed, draw.p.curve_radius, draw.p.cant
                 );
                 return Ok(());
@@ -223,12 +224,17 @@ proptest! {
     }
 }
 
-/// Finding of the property test above (shrunk case): both quasi-static suspension loads
-/// are positive (F_A = 14.3 kN, F_B = 103.4 kN), so an equilibrium in contact exists, but
-/// the Newton iteration of `static_equilibrium` stops with a residual of 1.85e4 N.
+/// Finding F1 of the property test above (shrunk case): both quasi-static suspension loads
+/// are positive (F_A = 14.3 kN, F_B = 103.4 kN), and the old Newton iteration stopped with a
+/// residual of 1.85e4 N. Positive suspension loads do not mean positive contact loads: the
+/// roll balance (d_c/2)(N_L - N_R) = d_s (F_A - F_B) asks for N_R - N_L = 142.9 kN, more than
+/// the total N_L + N_R = 129.4 kN, so the inner (left) wheel lifts off and no equilibrium in
+/// contact exists. The solver now says so; checked independently: the combination
+/// (d_c/2) (bounce force) + (roll moment) of the wheelset = d_c N_L - (d_c/2)(T + D)
+/// + (d_c/2) m_w a_c phi_w is positive for every left penetration 0..1 mm, right penetration
+/// 0..1 mm and roll angle within +-0.05 rad, so bounce and roll cannot both balance.
 #[test]
-#[ignore = "finding (not fixed: src/model/equilibrium.rs is not ours): Newton does not converge for strongly unbalanced positive loads; docs/reliability.md"]
-fn equilibrium_found_for_strongly_unbalanced_positive_loads() {
+fn strongly_unbalanced_positive_loads_lift_the_inner_wheel() {
     let mut p = Parameters {
         coach_cg_height: 1.3539310493874677,
         speed: 113.43265065955686,
@@ -242,6 +248,42 @@ fn equilibrium_found_for_strongly_unbalanced_positive_loads() {
     }
     let (fa, fb) = p.static_suspension_loads();
     assert!(fa > 0.0 && fb > 0.0, "{fa} {fb}");
-    let sim = Simulation::new(p, &SolverSettings::default(), None, 0.0);
-    assert!(sim.is_ok(), "{:?}", sim.err());
+    let e = Simulation::new(p.clone(), &SolverSettings::default(), None, 0.0).unwrap_err();
+    assert!(e.to_string().contains("left wheel lifts off"), "{e}");
+
+    let mut model = WheelsetTrack::new(p, None).unwrap();
+    let half = 0.5 * model.parameters.contact_distance;
+    let (m, inertia, d_s) = (
+        model.parameters.wheelset_mass,
+        model.parameters.wheelset_roll_inertia,
+        model.parameters.suspension_half_distance,
+    );
+    let mut least = f64::MAX;
+    for a in 0..=50 {
+        for b in 0..=50 {
+            for c in -10..=10 {
+                let (delta_l, delta_r) = (a as f64 * 2e-5, b as f64 * 2e-5);
+                let phi = c as f64 * 5e-3;
+                // Sleeper and left rail at rest; the right rail placed so that the wheelset
+                // rolls by phi with each wheel its penetration below its rail.
+                let mut x = State::zeros();
+                let wheel_l = -delta_l;
+                let wheel_r = wheel_l - 2.0 * half * phi;
+                x[Z_RR] = wheel_r + delta_r;
+                x[PHI_W] = phi;
+                x[Z_W] = wheel_l - half * phi;
+                // The suspensions carry exactly their static loads (reference at the state).
+                for i in 0..2 {
+                    let side = 1.0 - 2.0 * i as f64;
+                    model.suspension_reference[i] = x[Z_W] + side * d_s * x[PHI_W];
+                }
+                let dx = model.derivative(0.0, &x);
+                let combination =
+                    half * m * dx[STATES / 2 + Z_W] + inertia * dx[STATES / 2 + PHI_W];
+                least = least.min(combination);
+            }
+        }
+    }
+    eprintln!("least (d_c/2) F_z + M_x over the scan: {least:.1} N m");
+    assert!(least > 0.0, "{least}");
 }

@@ -3,7 +3,7 @@
 //! The suspension's springs are referenced so that, at equilibrium, each suspension carries
 //! exactly its static load (F_A, F_B): this is the seed's `k_cz z_w0L` term of eq. 10-12.
 //! The remaining balance is nonlinear (Hertz, and the curve term couples bounce and roll),
-//! so it is solved by Newton's method on the six static force/moment balances.
+//! so it is solved by Newton's method, reduced to the two contact loads (see `solve`).
 
 use nalgebra::{SMatrix, SVector};
 
@@ -56,16 +56,28 @@ fn residual(model: &mut WheelsetTrack, t: f64, q: &Positions, place_reference: b
     Positions::from_fn(|k, _| acc[k] * masses[k])
 }
 
-/// A linear first guess: contact loads from the wheelset's force and moment balance
-/// (without the small curve term), track deflections from the series springs, wheel
-/// position from the Hertz approach.
-fn first_guess(model: &WheelsetTrack, t: f64) -> Positions {
+/// The contact loads from the wheelset's force and moment balance without the small curve
+/// term and without creep forces (closed form, `docs/model.md` section 4):
+/// `N_L + N_R = F_A + F_B + W`, `(d_c/2)(N_L - N_R) = d_s (F_A - F_B)`. Negative when the
+/// suspension moment exceeds what the contact loads can balance.
+fn closed_form_loads(model: &WheelsetTrack, t: f64) -> [f64; 2] {
     let p = &model.parameters;
     let [fa, fb] = suspension_loads_guess(model, t);
     let total = fa + fb + model.wheelset_weight;
-    let half_dc = 0.5 * p.contact_distance;
-    let difference = p.suspension_half_distance / half_dc * (fa - fb);
-    let n = [0.5 * (total + difference), 0.5 * (total - difference)];
+    let difference = p.suspension_half_distance / (0.5 * p.contact_distance) * (fa - fb);
+    [0.5 * (total + difference), 0.5 * (total - difference)]
+}
+
+/// The positions at which the track carries the contact loads `n` (N, both > 0) exactly
+/// and each wheel sits the Hertz approach below its rail: the map that reduces the six
+/// static balances to the wheelset's two (bounce and roll).
+///
+/// Sleeper on the two ballast end springs (`docs/model.md` section 4):
+/// `z_s = -(N_L + N_R) / (2 k_b)`, `phi_s = d_r (N_R - N_L) / (2 k_b d_b^2)`; rail pads
+/// in series: `z_r = z_seat - N / k_rz`; Hertz (seed eq. 1 inverted):
+/// `z_wheel = z_r - (N / K_H)^(2/3) - eps`; then `z_wheel = z_w + (+-d_c/2) phi_w`.
+fn positions_for_loads(model: &WheelsetTrack, t: f64, n: [f64; 2]) -> Positions {
+    let p = &model.parameters;
     let k_b = p.ballast_stiffness;
     let z_s = -(n[0] + n[1]) / (2.0 * k_b);
     let phi_s =
@@ -78,7 +90,7 @@ fn first_guess(model: &WheelsetTrack, t: f64) -> Positions {
     for i in 0..2 {
         let side = 1.0 - 2.0 * i as f64;
         let seat = z_s + side * p.rail_seat_half_distance * phi_s;
-        q[Z_RL + i] = seat - n[i].max(0.0) / p.pad_stiffness;
+        q[Z_RL + i] = seat - n[i] / p.pad_stiffness;
         let w = &model.wheels[i];
         wheel_z[i] = q[Z_RL + i] - w.hertz.penetration(n[i]) - w.profile.radial_deviation(s);
     }
@@ -107,77 +119,253 @@ fn suspension_loads_guess(model: &WheelsetTrack, t: f64) -> [f64; 2] {
     }
 }
 
+/// The load scale `|F_A| + |F_B| + |W|`, N (at least 1 N): the tolerances are relative to it.
+fn load_scale(model: &WheelsetTrack, t: f64) -> f64 {
+    let [fa, fb] = suspension_loads_guess(model, t);
+    (fa.abs() + fb.abs() + model.wheelset_weight.abs()).max(1.0)
+}
+
 /// Solves the static balance at time `t` (with the irregularity under the contact points
 /// at that time), sets `model.suspension_reference` accordingly, and returns the state
 /// at rest.
 ///
 /// Converged when the largest residual force is below `1e-12` of the load scale
-/// (`F_A + F_B + weight`), which is far below the 1e-9 that the tests ask for.
+/// (`|F_A| + |F_B| + |W|`), which is far below the 1e-9 that the tests ask for.
 ///
 /// In [`CouplingMode::Coupled`] the springs keep their free length at the unloaded
 /// reference (`suspension_reference` = 0): the state is the balance of the wheelset and the
 /// track under the suspension forces `-k_cz (z_susp - z_b)` for the bogie inputs at `t`
 /// (what the partner imposes at initialization), so a coupled run starts at rest.
+///
+/// # Errors
+/// [`ModelError::Equilibrium`] when no equilibrium with both wheels in contact exists, naming
+/// why: the total load does not press the wheelset onto the rails, or a wheel lifts off
+/// (the balance asks for a negative contact load: the suspension's roll moment, or the spin
+/// creep moment, is more than the contact loads can balance), or the roll moment does not
+/// depend on how the load is shared.
 pub fn static_equilibrium(model: &mut WheelsetTrack, t: f64) -> Result<Equilibrium, ModelError> {
-    let guess = first_guess(model, t);
-    match model.parameters.coupling_mode {
-        CouplingMode::Standalone => solve(model, t, guess, true),
+    let [fa, fb] = suspension_loads_guess(model, t);
+    let total = fa + fb + model.wheelset_weight;
+    if total <= 0.0 {
+        return Err(ModelError::Equilibrium(format!(
+            "the wheelset is not pressed onto the rails (total load {total:.6e} N <= 0)"
+        )));
+    }
+    let place_reference = match model.parameters.coupling_mode {
+        CouplingMode::Standalone => true,
         CouplingMode::Coupled => {
             model.suspension_reference = [0.0, 0.0];
-            solve(model, t, guess, false)
+            false
         }
-    }
+    };
+    let start = closed_form_loads(model, t);
+    solve(model, t, start, place_reference)
 }
 
 /// The quasi-static state at time `t`: the static balance with the suspension springs
 /// kept where they are (the coach fixed), the irregularity under the contacts at `t`. The
-/// limit of a passage at vanishing speed. `guess`: a nearby state (e.g. the previous one).
+/// limit of a passage at vanishing speed. `guess`: a nearby state (e.g. the previous one);
+/// its contact loads start the iteration.
 pub fn quasi_static_state(
     model: &mut WheelsetTrack,
     t: f64,
     guess: &State,
 ) -> Result<Equilibrium, ModelError> {
-    let q = guess.fixed_rows::<DOF>(0).into_owned();
-    solve(model, t, q, false)
+    let f = model.forces(t, guess);
+    let n = [f.contact[0].normal_force, f.contact[1].normal_force];
+    let start = if n.iter().all(|&v| v > 0.0) {
+        n
+    } else {
+        closed_form_loads(model, t)
+    };
+    solve(model, t, start, false)
 }
 
+const SIDES: [&str; 2] = ["left", "right"];
+/// Iteration limits of the reduced (2-D) and the full (6-D) Newton iterations.
+const MAX_REDUCED_ITERATIONS: usize = 80;
+const MAX_POLISH_ITERATIONS: usize = 20;
+
+/// Solves the six static balances.
+///
+/// Structure used: at rest the track (rails on pads, sleeper on the ballast) is linear and
+/// carries whatever contact loads `N_L, N_R` the wheels put on it, and the creep forces at
+/// rest depend only on each wheel's own load. So [`positions_for_loads`] satisfies the four
+/// track balances exactly for any `N > 0`, and only the wheelset's bounce and roll balances
+/// remain: two equations in `(N_L, N_R)`, nearly linear (`N_L + N_R = F_A + F_B + W - m_w
+/// a_c phi_w`, `(d_c/2)(N_L - N_R) + r (F_yL + F_yR) = d_s (F_A - F_B)`), unlike the
+/// six-coordinate form in which the Hertz stiffness `(3/2) K_H^(2/3) N^(1/3)` varies by
+/// orders of magnitude between a lightly and a heavily loaded wheel.
+///
+/// Newton's method on `(N_L, N_R)` with a central-difference Jacobian and an Armijo
+/// backtracking line search on the residual norm; a step never removes more than 7/8 of a
+/// wheel's load, so both wheels stay in contact. When the Newton step keeps asking for a
+/// negative load on a wheel whose load is already below `1e-9` of the load scale, no
+/// equilibrium in contact exists: the wheel lifts off. A final six-coordinate Newton
+/// iteration polishes the state if rounding in the reduction left the full residual above
+/// the tolerance.
 fn solve(
     model: &mut WheelsetTrack,
     t: f64,
-    guess: Positions,
+    start: [f64; 2],
     place_reference: bool,
 ) -> Result<Equilibrium, ModelError> {
-    let [fa, fb] = suspension_loads_guess(model, t);
-    let scale = (fa.abs() + fb.abs() + model.wheelset_weight.abs()).max(1.0);
-    if fa + fb + model.wheelset_weight <= 0.0 {
-        return Err(ModelError::Equilibrium(format!(
-            "the wheelset is not pressed onto the rails (total load {:.6e} N <= 0)",
-            fa + fb + model.wheelset_weight
-        )));
-    }
-    let mut q = guess;
-    let mut r = residual(model, t, &q, place_reference);
+    let scale = load_scale(model, t);
     let tolerance = 1e-12 * scale;
-    for iteration in 0..50 {
-        let worst = r.amax();
-        if !worst.is_finite() {
+    let half_dc = 0.5 * model.parameters.contact_distance;
+    // Bounce residual in N, roll residual turned into N by the contact arm d_c/2.
+    let reduced = |model: &mut WheelsetTrack, n: [f64; 2]| {
+        let q = positions_for_loads(model, t, n);
+        let r = residual(model, t, &q, place_reference);
+        (q, r, SVector::<f64, 2>::new(r[Z_W], r[PHI_W] / half_dc))
+    };
+    let mut n = start.map(|v| {
+        if v.is_finite() {
+            v.max(1e-3 * scale)
+        } else {
+            scale
+        }
+    });
+    let (mut q, mut r, mut g) = reduced(model, n);
+    let mut iterations = 0;
+    while iterations < MAX_REDUCED_ITERATIONS {
+        if !(r.amax().is_finite() && g.norm().is_finite()) {
+            return Err(ModelError::Equilibrium(format!(
+                "residual not finite at contact loads N_L = {:.6e} N, N_R = {:.6e} N",
+                n[0], n[1]
+            )));
+        }
+        if r.amax() <= tolerance {
+            return Ok(finish(model, t, q, iterations, place_reference));
+        }
+        if g.amax() <= tolerance {
+            break; // the wheelset balances; the rest is rounding in the track map
+        }
+        // Finite-difference Jacobian d g / d N with steps of 1e-6 of the load scale (not of
+        // each load: the rounding noise of the heavy wheel's force would swamp a step
+        // relative to a nearly lifted wheel's load); central where the load allows,
+        // forward otherwise (g is nearly linear in N).
+        let mut jacobian = SMatrix::<f64, 2, 2>::zeros();
+        for k in 0..2 {
+            let h = 1e-6 * scale;
+            let mut plus = n;
+            plus[k] += h;
+            let column = if n[k] > 2.0 * h {
+                let mut minus = n;
+                minus[k] -= h;
+                (reduced(model, plus).2 - reduced(model, minus).2) / (2.0 * h)
+            } else {
+                (reduced(model, plus).2 - g) / h
+            };
+            jacobian.set_column(k, &column);
+        }
+        let Some(step) = jacobian.lu().solve(&(-g)) else {
+            return Err(ModelError::Equilibrium(format!(
+                "the roll moment does not depend on how the load is shared between the \
+                 wheels (singular balance at N_L = {:.6e} N, N_R = {:.6e} N: the spin creep \
+                 moment r F_y cancels the contact moment (d_c/2) N)",
+                n[0], n[1]
+            )));
+        };
+        if let Some(e) = lift_off(model, t, n, step, 1e-9 * scale) {
+            return Err(e);
+        }
+        // Keep both wheels in contact: at most 7/8 of a wheel's load goes in one step.
+        let mut lambda: f64 = 1.0;
+        for i in 0..2 {
+            if step[i] < 0.0 {
+                lambda = lambda.min(0.875 * n[i] / -step[i]);
+            }
+        }
+        // Armijo backtracking on |g|: accept when |g(N + lambda s)| <= (1 - 1e-4 lambda) |g|.
+        let current = g.norm();
+        loop {
+            let trial = [n[0] + lambda * step[0], n[1] + lambda * step[1]];
+            let (q_t, r_t, g_t) = reduced(model, trial);
+            if g_t.norm() <= (1.0 - 1e-4 * lambda) * current {
+                (n, q, r, g) = (trial, q_t, r_t, g_t);
+                break;
+            }
+            lambda *= 0.5;
+            if lambda < 1e-12 {
+                // Stuck against a wheel that the step wants to unload: it lifts off.
+                if let Some(e) = lift_off(model, t, n, step, f64::INFINITY) {
+                    return Err(e);
+                }
+                return Err(ModelError::Equilibrium(format!(
+                    "no descent from contact loads N_L = {:.6e} N, N_R = {:.6e} N \
+                     (largest residual {:.3e} N)",
+                    n[0],
+                    n[1],
+                    r.amax()
+                )));
+            }
+        }
+        iterations += 1;
+    }
+    polish(model, t, q, iterations, place_reference, tolerance)
+}
+
+/// The lift-off error when the Newton step from the loads `n` asks for a negative load on a
+/// wheel whose load is already at most `threshold`.
+fn lift_off(
+    model: &WheelsetTrack,
+    t: f64,
+    n: [f64; 2],
+    step: SVector<f64, 2>,
+    threshold: f64,
+) -> Option<ModelError> {
+    let i = (0..2).find(|&i| n[i] + step[i] <= 0.0 && n[i] <= threshold)?;
+    let asked = n[i] + step[i];
+    let [nl, nr] = closed_form_loads(model, t);
+    let [fa, fb] = suspension_loads_guess(model, t);
+    Some(ModelError::Equilibrium(format!(
+        "no equilibrium in contact: the {} wheel lifts off (the balance asks for \
+         N = {asked:.4e} N < 0 on it; suspension loads F_A = {fa:.6e} N, F_B = {fb:.6e} N, \
+         closed-form contact loads without creep and curve terms N_L = {nl:.6e} N, \
+         N_R = {nr:.6e} N)",
+        SIDES[i]
+    )))
+}
+
+/// Leaves the suspension reference consistent with the returned state.
+fn finish(
+    model: &mut WheelsetTrack,
+    t: f64,
+    q: Positions,
+    iterations: usize,
+    place_reference: bool,
+) -> Equilibrium {
+    let r = residual(model, t, &q, place_reference);
+    Equilibrium {
+        state: full_state(&q),
+        iterations,
+        residual: r.amax(),
+    }
+}
+
+/// Newton's method on all six coordinates from a state close to the solution (central-
+/// difference Jacobian, Armijo backtracking on the residual norm).
+fn polish(
+    model: &mut WheelsetTrack,
+    t: f64,
+    mut q: Positions,
+    mut iterations: usize,
+    place_reference: bool,
+    tolerance: f64,
+) -> Result<Equilibrium, ModelError> {
+    let mut r = residual(model, t, &q, place_reference);
+    for _ in 0..MAX_POLISH_ITERATIONS {
+        if !r.amax().is_finite() {
             break;
         }
-        if worst <= tolerance {
-            // Leave the suspension reference consistent with the returned state.
-            residual(model, t, &q, place_reference);
-            return Ok(Equilibrium {
-                state: full_state(&q),
-                iterations: iteration,
-                residual: worst,
-            });
+        if r.amax() <= tolerance {
+            return Ok(finish(model, t, q, iterations, place_reference));
         }
-        // Central-difference Jacobian; steps relative to the size of each coordinate.
         let mut jacobian = SMatrix::<f64, DOF, DOF>::zeros();
         for k in 0..DOF {
             let h = 1e-7 * q[k].abs().max(1e-5);
-            let mut plus = q;
-            let mut minus = q;
+            let (mut plus, mut minus) = (q, q);
             plus[k] += h;
             minus[k] -= h;
             let column = (residual(model, t, &plus, place_reference)
@@ -186,26 +374,23 @@ fn solve(
             jacobian.set_column(k, &column);
         }
         let Some(step) = jacobian.lu().solve(&(-r)) else {
-            return Err(ModelError::Equilibrium(
-                "singular Jacobian (a wheel has lost contact at rest?)".into(),
-            ));
+            break;
         };
-        // Damped step: never let a wheel jump far out of contact in one iteration.
+        let current = r.norm();
         let mut lambda = 1.0;
-        let current = r.amax();
         loop {
             let trial = q + step * lambda;
             let r_trial = residual(model, t, &trial, place_reference);
-            if r_trial.amax() < current || lambda < 1e-4 {
-                q = trial;
-                r = r_trial;
+            if r_trial.norm() <= (1.0 - 1e-4 * lambda) * current || lambda < 1e-6 {
+                (q, r) = (trial, r_trial);
                 break;
             }
             lambda *= 0.5;
         }
+        iterations += 1;
     }
     Err(ModelError::Equilibrium(format!(
-        "Newton did not converge (largest residual {:.3e} N)",
+        "Newton did not converge after {iterations} iterations (largest residual {:.3e} N)",
         r.amax()
     )))
 }
