@@ -3,11 +3,25 @@
 
 use std::path::Path;
 
+use nalgebra::Complex;
+
 use crate::model::equilibrium::static_equilibrium;
+use crate::model::linear::jacobian;
 use crate::model::outputs::Outputs;
 use crate::model::params::Parameters;
 use crate::model::system::{Inputs, ModelError, State, WheelsetTrack};
-use crate::solver::{Dopri5, Rk4, SolverError};
+use crate::solver::{rk4_max_stable_step, Dopri5, Rk4, SolverError, RK4_REAL_STABILITY_LIMIT};
+
+/// Default cap on internal integrator steps per [`Simulation::advance_to`] call (one
+/// fmi2DoStep): 10^6, i.e. a 10 s communication step at the default RK4 step of 1e-5 s,
+/// about 1 s of wall time on one core (4 x 10^6 right-hand-side evaluations).
+pub const DEFAULT_MAX_STEPS: u64 = 1_000_000;
+
+/// Fraction of the largest stable RK4 step that [`Rk4Stability::suggested_step`] proposes:
+/// the estimate is made at one state, and the creep damping grows with the contact area
+/// `a b ~ N^(2/3)`, so a dynamic load factor of 2.8 (a wheel flat) doubles the stiffest
+/// eigenvalue.
+pub const RK4_STEP_SAFETY: f64 = 0.5;
 
 /// Which integrator advances the model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -34,6 +48,12 @@ pub struct SolverSettings {
     pub absolute_tolerance: f64,
     /// DOPRI5 largest step, s. Default 1e-3 s.
     pub max_step: f64,
+    /// Cap on internal steps per [`Simulation::advance_to`] call (one fmi2DoStep), 1, >= 1.
+    /// RK4: a call needing more steps is refused before any work; DOPRI5: attempted steps
+    /// (accepted and rejected) are counted and the call stops at the last accepted point.
+    /// Default [`DEFAULT_MAX_STEPS`] = 10^6 (a count, not a wall-time budget, so that the
+    /// outcome is the same on every machine).
+    pub max_steps: u64,
 }
 
 impl Default for SolverSettings {
@@ -44,6 +64,7 @@ impl Default for SolverSettings {
             relative_tolerance: 1e-6,
             absolute_tolerance: 1e-10,
             max_step: 1e-3,
+            max_steps: DEFAULT_MAX_STEPS,
         }
     }
 }
@@ -61,7 +82,8 @@ impl Integrator {
             IntegratorKind::Rk4 => Integrator::Rk4(Rk4::new(settings.rk4_step)?),
             IntegratorKind::Dopri5 => Integrator::Dopri5(
                 Dopri5::new(settings.relative_tolerance, settings.absolute_tolerance)?
-                    .with_max_step(settings.max_step)?,
+                    .with_max_step(settings.max_step)?
+                    .with_max_steps(settings.max_steps)?,
             ),
         })
     }
@@ -79,6 +101,8 @@ impl Integrator {
 pub struct Simulation {
     pub model: WheelsetTrack,
     pub integrator: Integrator,
+    /// Cap on internal steps per [`Simulation::advance_to`] ([`SolverSettings::max_steps`]).
+    max_steps: u64,
     time: f64,
     state: State,
 }
@@ -119,9 +143,15 @@ impl Simulation {
         let equilibrium = static_equilibrium(&mut model, start_time)?;
         let integrator = Integrator::new(settings)
             .map_err(|e| ModelError::Equilibrium(format!("integrator: {e}")))?;
+        if settings.max_steps == 0 {
+            return Err(ModelError::Equilibrium(
+                "integrator: solver.max_steps must be >= 1".to_string(),
+            ));
+        }
         Ok(Self {
             model,
             integrator,
+            max_steps: settings.max_steps,
             time: start_time,
             state: equilibrium.state,
         })
@@ -142,17 +172,39 @@ impl Simulation {
         self.state = state;
     }
 
+    /// Cap on internal steps per [`Simulation::advance_to`] call.
+    pub fn max_steps(&self) -> u64 {
+        self.max_steps
+    }
+
     /// Integrates to `t_end` exactly. On error the simulation stays at the last accepted
     /// (finite) point, which [`Simulation::time`] reports.
+    ///
+    /// At most [`SolverSettings::max_steps`] internal steps: RK4 needs
+    /// `n = ceil((t_end - t) / rk4_step)` steps, known in advance, and refuses a call with
+    /// `n > max_steps` before any work ([`SolverError::TooManySteps`], time unchanged);
+    /// DOPRI5 stops after `max_steps` attempts at its last accepted point.
     pub fn advance_to(&mut self, t_end: f64) -> Result<(), SolverError> {
         let Self {
             model,
             integrator,
+            max_steps,
             time,
             state,
         } = self;
         match integrator {
-            Integrator::Rk4(rk4) => rk4.advance(&*model, time, state, t_end),
+            Integrator::Rk4(rk4) => {
+                if t_end.is_finite() && time.is_finite() && t_end > *time {
+                    let n = rk4.steps_for(t_end - *time)?;
+                    if n > *max_steps {
+                        return Err(SolverError::TooManySteps {
+                            max_steps: *max_steps,
+                            target: t_end,
+                        });
+                    }
+                }
+                rk4.advance(&*model, time, state, t_end)
+            }
             Integrator::Dopri5(dp) => dp.advance(&*model, time, state, t_end),
         }
     }
@@ -171,5 +223,148 @@ impl Simulation {
     pub fn set_speed(&mut self, speed: f64) -> Result<(), ModelError> {
         self.model.set_speed(self.time, speed)?;
         Ok(())
+    }
+}
+
+/// Linear stability of the fixed RK4 step at one state of the simulation
+/// ([`Simulation::rk4_stability`]).
+///
+/// Linearised about the state, each mode `lambda` (eigenvalue of the Jacobian `df/dx`,
+/// 1/s) is multiplied per RK4 step by `R(h lambda)`, `R(z) = 1 + z + z^2/2 + z^3/6 +
+/// z^4/24`; the step is stable when `|R(h lambda)| <= 1` for every decaying mode, i.e.
+/// `h <= max_stable_step`. On the negative real axis that is `h |lambda| <= 2.7853`.
+///
+/// Why the Jacobian and not only the cheap bound [`creep_roll_rate`]: the bound describes
+/// the stiff mode at low speed (creep damping of the wheelset roll) but not the contact
+/// and pad modes that limit the step at high speed; the Jacobian (24 right-hand-side
+/// evaluations and a 12 x 12 eigenvalue problem, ~10 us) covers both, and complex modes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rk4Stability {
+    /// Nominal RK4 step checked, s (the largest step `advance_to` takes).
+    pub step: f64,
+    /// Forward speed at the check, m/s.
+    pub speed: f64,
+    /// Time of the state linearised about, s.
+    pub time: f64,
+    /// Eigenvalue that limits the step (smallest `radius / |lambda|`), 1/s.
+    pub limiting_eigenvalue: Complex<f64>,
+    /// Largest stable step for the linearised system, s.
+    pub max_stable_step: f64,
+    /// `|R(step lambda)|` of the limiting eigenvalue (1: on the boundary; > 1: unstable).
+    pub amplification: f64,
+    /// Spectral radius of the Jacobian (largest `|lambda|`), 1/s.
+    pub spectral_radius: f64,
+    /// The cheap bound [`creep_roll_rate`] at the same state, 1/s.
+    pub creep_roll_rate: f64,
+}
+
+impl Rk4Stability {
+    /// `true` when the step is stable for every decaying mode of the linearised system.
+    pub fn is_stable(&self) -> bool {
+        self.step <= self.max_stable_step
+    }
+
+    /// A step to propose: [`RK4_STEP_SAFETY`] x the largest stable step, rounded down to
+    /// two significant digits, s.
+    pub fn suggested_step(&self) -> f64 {
+        let h = RK4_STEP_SAFETY * self.max_stable_step;
+        if !(h.is_finite() && h > 0.0) {
+            return h;
+        }
+        let scale = 10f64.powi(h.log10().floor() as i32 - 1);
+        (h / scale).floor() * scale
+    }
+
+    /// The message for the user when the step is unstable: the step, the limit, the speed
+    /// and the fixes.
+    pub fn message(&self) -> String {
+        let l = self.limiting_eigenvalue;
+        format!(
+            "solver.rk4_step = {:.3e} s is unstable at vehicle.speed = {} m/s (t = {} s): the \
+             stiffest mode of the linearised model, lambda = {:.4e}{:+.4e}i 1/s (wheelset roll \
+             damped by the creep forces, G a b C22 r^2 / (I_wx v) = {:.4e} 1/s, grows as 1/v), \
+             needs |R(h lambda)| <= 1, RK4's stability limit (h |lambda| <= {:.4} on the negative \
+             real axis); here h |lambda| = {:.4} and |R| = {:.4}, so the largest stable step is \
+             {:.4e} s. Fixes: set solver.rk4_step <= {:.2e} s (half the limit, a margin for load \
+             peaks), or solver.method = 2 (DOPRI5, adaptive, stable at any speed), or a higher \
+             vehicle.speed.",
+            self.step,
+            self.speed,
+            self.time,
+            l.re,
+            l.im,
+            self.creep_roll_rate,
+            RK4_REAL_STABILITY_LIMIT,
+            self.step * l.norm(),
+            self.amplification,
+            self.max_stable_step,
+            self.suggested_step(),
+        )
+    }
+}
+
+/// Cheap bound on the stiff eigenvalue at low speed, 1/s: the creep damping of the
+/// wheelset roll,
+///
+/// ```text
+/// sum over wheels in contact of  G a b C22 r^2 / (I_wx v)
+/// ```
+///
+/// The lateral creepage is `nu_y = r phi_w' / v` (docs/model.md 2.2), the lateral creep force
+/// `F_y = -G a b C22 nu_y - ...` (seed eq. 3-4) acts at the arm `r` (seed eq. 12), so
+/// `d phi_w'' / d phi_w' = -sum G a b C22 r^2 / (v I_wx)` from the creep alone: the diagonal
+/// element of the Jacobian that goes to infinity as `v -> 0`. It ignores the primary damping
+/// (`2 c_cz d_s^2 / I_wx`, ~50 1/s) and saturation (which lowers the slope), so it is the
+/// stiff eigenvalue's magnitude to within a few percent once it dominates (below ~1 m/s;
+/// `tests/solver_stability.rs` measures the ratio).
+pub fn creep_roll_rate(model: &WheelsetTrack, t: f64, x: &State) -> f64 {
+    let p = &model.parameters;
+    let forces = model.forces(t, x);
+    let mut sum = 0.0;
+    for (wheel, contact) in model.wheels.iter().zip(forces.contact.iter()) {
+        if contact.in_contact() {
+            sum += wheel.creep.shear_modulus
+                * contact.semi_axis_a
+                * contact.semi_axis_b
+                * wheel.creep.coefficients.c22
+                * wheel.radius
+                * wheel.radius;
+        }
+    }
+    sum / (model.speed() * p.wheelset_roll_inertia)
+}
+
+impl Simulation {
+    /// Linear stability of the RK4 step at the current state and speed (`None` with
+    /// DOPRI5, which adapts its step). See [`Rk4Stability`].
+    pub fn rk4_stability(&self) -> Option<Rk4Stability> {
+        let Integrator::Rk4(rk4) = &self.integrator else {
+            return None;
+        };
+        Some(rk4_stability_at(
+            &self.model,
+            self.time,
+            &self.state,
+            rk4.step_size(),
+        ))
+    }
+}
+
+/// [`Rk4Stability`] of step `step` (s) for `model` linearised at `(t, x)`.
+pub fn rk4_stability_at(model: &WheelsetTrack, t: f64, x: &State, step: f64) -> Rk4Stability {
+    let j = jacobian(model, t, x);
+    let eigenvalues = j.complex_eigenvalues();
+    let (max_stable_step, limiting) = rk4_max_stable_step(eigenvalues.iter().copied());
+    let limiting = limiting.unwrap_or_default();
+    let spectral_radius = eigenvalues.iter().map(|l| l.norm()).fold(0.0, f64::max);
+    Rk4Stability {
+        step,
+        speed: model.speed(),
+        time: t,
+        limiting_eigenvalue: limiting,
+        max_stable_step,
+        amplification: crate::solver::rk4_amplification(limiting * step).norm(),
+        spectral_radius,
+        creep_roll_rate: creep_roll_rate(model, t, x),
     }
 }

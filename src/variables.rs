@@ -17,6 +17,7 @@ use crate::model::outputs::Outputs;
 use crate::model::params::{CouplingMode, CurveDirection, Parameters, StaticLoads};
 use crate::model::system::{Inputs, State, STATES};
 use crate::simulation::{Integrator, IntegratorKind, Simulation, SolverSettings};
+use crate::solver::SolverError;
 
 /// The shipped synthetic profiles the default scenario uses (under `resources/`).
 pub const DEFAULT_PROFILE_FILES: [&str; 2] = [
@@ -86,6 +87,9 @@ pub struct WheelRailSlave {
     cached: Option<Outputs>,
     /// Contact flags at the last communication point, for contact-loss messages.
     last_contact: [bool; 2],
+    /// Speed at which the RK4 step was last found stable (issue 6, F2); `None`: check
+    /// before the next step.
+    rk4_stable_at_speed: Option<f64>,
 }
 
 type Getter<T> = fn(&WheelRailSlave) -> T;
@@ -793,6 +797,15 @@ fn build_table() -> Vec<Row> {
         "default 1e-3 s",
         solver.max_step
     );
+    t.integer_parameter(
+        85,
+        "solver.max_steps",
+        (1, i32::MAX),
+        "Cap on internal integrator steps per fmi2DoStep (RK4: refused before any work if more are needed; DOPRI5: attempts, the step stops at the last accepted point). Beyond it fmi2DoStep returns fmi2Discard, so that a tiny adaptive step or a huge communication step cannot hang the host. Default 10^6: a 10 s step at the default RK4 step, ~1 s of CPU.",
+        "issue 6 (F4)",
+        |s| s.config.solver.max_steps.min(i32::MAX as u64) as i32,
+        |s, v| set_fixed(s, |c| c.solver.max_steps = v.max(1) as u64),
+    );
 
     t.integer_parameter(90, "coupling.mode", (0, 1),
         "0: standalone (the seed's fixed coach; static loads F_A, F_B act through the suspension); 1: coupled to a vehicle model: the suspension's upper ends follow bogie.*.z/v from the unloaded reference, no internal static preload, suspension.*.F is what the partner applies to its bogie frame (docs/coupling.md).",
@@ -1052,6 +1065,7 @@ impl WheelRailSlave {
             initialized: false,
             cached: None,
             last_contact: [true; 2],
+            rk4_stable_at_speed: None,
         }
     }
 
@@ -1129,6 +1143,44 @@ impl WheelRailSlave {
             Causality::Output | Causality::CalculatedParameter
         )
     }
+}
+
+/// The fmi2Discard message when one fmi2DoStep from `start` to `target` would need more
+/// than `max_steps` internal steps (issue 6, F4): the limit, the time reached, what to do.
+fn too_many_steps_message(
+    settings: &SolverSettings,
+    max_steps: u64,
+    start: f64,
+    target: f64,
+    reached: f64,
+) -> String {
+    match settings.kind {
+        IntegratorKind::Rk4 => {
+            let needed = ((target - start) / settings.rk4_step).ceil();
+            format!(
+                "doStep from t = {start} s to {target} s needs {needed:.0} RK4 steps of \
+                 solver.rk4_step = {:e} s, more than solver.max_steps = {max_steps}: refused \
+                 before any work, the state stays at t = {reached} s. Use communication steps \
+                 <= {} s, or raise solver.max_steps (each RK4 step is 4 right-hand-side \
+                 evaluations, ~1.5 us on one core).",
+                settings.rk4_step,
+                round_to_6_digits(max_steps as f64 * settings.rk4_step),
+            )
+        }
+        IntegratorKind::Dopri5 => format!(
+            "doStep from t = {start} s to {target} s stopped at t = {reached} s after \
+             solver.max_steps = {max_steps} DOPRI5 step attempts (tolerances rtol = {:e}, \
+             atol = {:e}); the state is the last accepted one, at t = {reached} s. Use a \
+             shorter communication step, looser solver.relative_tolerance / \
+             solver.absolute_tolerance, or raise solver.max_steps.",
+            settings.relative_tolerance, settings.absolute_tolerance,
+        ),
+    }
+}
+
+/// `x` rounded to 6 significant digits, so that it prints short (1e6 x 1e-5 s as 10).
+fn round_to_6_digits(x: f64) -> f64 {
+    format!("{x:.5e}").parse().unwrap_or(x)
 }
 
 /// Little-endian byte writer/reader for the state payload.
@@ -1289,7 +1341,35 @@ impl CoSimSlave for WheelRailSlave {
     }
 
     fn exit_initialization_mode(&mut self, log: &mut dyn Log) -> Result<(), SlaveError> {
-        self.ensure_simulation()?;
+        let stability = self.ensure_simulation()?.rk4_stability();
+        // Issue 6, F2: a fixed RK4 step that is unstable for the linearised model at the
+        // initial state diverges within milliseconds (the creep damping of the roll makes the
+        // model stiff as v -> 0): say so now, with the fixes, rather than run into a
+        // fmi2Discard "non-finite state" later. An error, not a warning: nothing is lost yet,
+        // the cure is a fixed parameter (solver.*), set after fmi2Reset.
+        self.rk4_stable_at_speed = None;
+        if let Some(stability) = stability {
+            if !stability.is_stable() {
+                return Err(SlaveError::new(stability.message()));
+            }
+            if stability.step > stability.suggested_step() {
+                log.log(
+                    Severity::Warning,
+                    "logSolver",
+                    &format!(
+                        "solver.rk4_step = {:.3e} s is stable at the initial state but above half \
+                         the stability limit {:.4e} s at vehicle.speed = {} m/s; load peaks \
+                         (creep damping ~ N^(2/3)) may push it over: consider solver.rk4_step \
+                         <= {:.2e} s or solver.method = 2 (DOPRI5)",
+                        stability.step,
+                        stability.max_stable_step,
+                        stability.speed,
+                        stability.suggested_step()
+                    ),
+                );
+            }
+            self.rk4_stable_at_speed = Some(stability.speed);
+        }
         self.initialized = true;
         self.refresh_outputs()?;
         let o = self.cached.unwrap_or_default();
@@ -1319,6 +1399,7 @@ impl CoSimSlave for WheelRailSlave {
 
     fn do_step(&mut self, target_time: f64, log: &mut dyn Log) -> Result<(), StepFailure> {
         let inputs = self.inputs;
+        let checked = self.rk4_stable_at_speed;
         let sim = self
             .ensure_simulation()
             .map_err(|e| StepFailure::Error { message: e.message })?;
@@ -1326,6 +1407,29 @@ impl CoSimSlave for WheelRailSlave {
             reference_time: sim.time(),
             ..inputs
         };
+        // Issue 6, F2: after a speed change during the run (vehicle.speed is tunable), check
+        // the RK4 step again at the current state. If it is unstable the step is refused
+        // before any work: fmi2Discard, the state stays at the current (good) time, getReal
+        // reads it, and the master can go back to a saved FMU state (fmi2SetFMUstate) or
+        // reset. A Discard and not an fmi2Error from the setter: the value is legal, the
+        // setter cannot log the reason, and fmi2Error would end the run (FMI 2.0, 2.1.3).
+        if checked != Some(sim.model.speed()) {
+            if let Some(stability) = sim.rk4_stability() {
+                if !stability.is_stable() {
+                    return Err(StepFailure::Discard {
+                        last_successful_time: sim.time(),
+                        message: format!(
+                            "step refused at t = {} s (no integration done): {}",
+                            sim.time(),
+                            stability.message()
+                        ),
+                    });
+                }
+                self.rk4_stable_at_speed = Some(stability.speed);
+            }
+        }
+        let sim = self.simulation.as_mut().expect("built above");
+        let start = sim.time();
         let before = sim.rhs_evaluations();
         let result = sim.advance_to(target_time);
         let evaluations = sim.rhs_evaluations() - before;
@@ -1344,9 +1448,15 @@ impl CoSimSlave for WheelRailSlave {
         self.inputs.force_ext_slope = [0.0; 2];
         self.cached = None;
         if let Err(e) = result {
+            let message = match e {
+                SolverError::TooManySteps { max_steps, target } => {
+                    too_many_steps_message(&self.config.solver, max_steps, start, target, reached)
+                }
+                e => format!("integration stopped at t = {reached} s: {e}"),
+            };
             return Err(StepFailure::Discard {
                 last_successful_time: reached,
-                message: format!("integration stopped at t = {reached} s: {e}"),
+                message,
             });
         }
         if log.enabled("logSolver") {

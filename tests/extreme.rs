@@ -1,8 +1,12 @@
 //! Extreme and bad parameters through the exported C API: each case either works (and
 //! its outputs are finite and physical) or fails with a clear message at the right call;
 //! none crashes.
-//! - speed at the lower bound 0.01 m/s (DOPRI5 works; RK4 at its default step discards)
-//!   and 100 m/s (straight track works; in the default curve no equilibrium exists);
+//! - speed at the lower bound 0.01 m/s (DOPRI5 works; RK4 at its default step is unstable
+//!   and fmi2ExitInitializationMode says so; a speed change to it during the run makes the
+//!   next doStep discard before any work) and 100 m/s (straight track works; in the default
+//!   curve no equilibrium exists);
+//! - the cap `solver.max_steps` on internal steps per doStep (RK4: a 100 s step refused at
+//!   once; DOPRI5 at tolerance 1e-12: a 10 s step stops at the cap, the state usable);
 //! - a flat far deeper than the static penetration: the wheel leaves the rail (time in
 //!   contact loss > 0, the in-contact flag drops, N = 0 meanwhile, a log message), and
 //!   lands again;
@@ -60,6 +64,11 @@ fn set_int(fmu: &Fmu, vr: u32, v: i32) -> fmi2Status {
 }
 
 const VR_SOLVER_METHOD: u32 = 80;
+const VR_RK4_STEP: u32 = 81;
+const VR_RELATIVE_TOLERANCE: u32 = 82;
+const VR_ABSOLUTE_TOLERANCE: u32 = 83;
+const VR_DOPRI5_MAX_STEP: u32 = 84;
+const VR_MAX_STEPS: u32 = 85;
 const VR_CURVE_DIRECTION: u32 = 61;
 const VR_CANT: u32 = 62;
 
@@ -73,30 +82,46 @@ fn speed_at_the_lower_bound_0_01_m_per_s() {
     run_checked(&fmu, 500, 1e-4);
     let d = fmu.get_real(VR_DISTANCE);
     assert!((d - 0.01 * 0.05).abs() < 1e-15, "{d}");
-    // RK4 with the default 1e-5 s step is unstable there (finding, docs/reliability.md):
-    // the step is discarded with a message naming the cause, never a crash or NaN output,
-    // and fmi2Reset gives a working instance.
+    // RK4 with the default 1e-5 s step is unstable there (issue 6, F2): the stiffest mode,
+    // the creep-damped roll at ~3.6e5 1/s, needs h <= 7.7e-6 s. fmi2ExitInitializationMode
+    // says so (not fmi2SetupExperiment or fmi2EnterInitializationMode before it, not a
+    // doStep after), naming the step, the limit, the speed and the fixes.
     let fmu = Fmu::new("slow rk4");
     assert_eq!(fmu.set_real(VR_SPEED, 0.01), fmi2OK);
-    assert_eq!(fmu.init_at(0.0), fmi2OK, "{}", fmu.log_text());
-    let mut discarded = false;
-    for k in 0..500 {
-        match fmu.step(k as f64 * 1e-4, 1e-4) {
-            fmi2OK => {}
-            fmi2Discard => {
-                assert!(fmu.log_text().contains("non-finite"), "{}", fmu.log_text());
-                discarded = true;
-                break;
-            }
-            s => panic!("step {k}: {s:?}: {}", fmu.log_text()),
-        }
-        let n = fmu.get_reals(&[VR_N_LEFT, VR_N_RIGHT]).unwrap();
-        assert!(n.iter().all(|x| x.is_finite() && *x >= 0.0), "{n:?}");
+    unsafe {
+        assert_eq!(
+            wheelrail::fmi2SetupExperiment(fmu.c, 0, 0.0, 0.0, 0, 0.0),
+            fmi2OK
+        );
+        assert_eq!(wheelrail::fmi2EnterInitializationMode(fmu.c), fmi2OK);
+        assert_eq!(wheelrail::fmi2ExitInitializationMode(fmu.c), fmi2Error);
     }
-    eprintln!("RK4 at 0.01 m/s: discarded = {discarded}");
+    let log = fmu.log_text();
+    for needle in [
+        "solver.rk4_step = 1.000e-5 s is unstable",
+        "vehicle.speed = 0.01 m/s",
+        "2.7853",
+        "largest stable step is 7.72",
+        "solver.method = 2 (DOPRI5",
+    ] {
+        assert!(log.contains(needle), "{needle:?} not in: {log}");
+    }
+    // The suggested step (half the limit, from the message) runs: 0.05 s over the shipped
+    // profiles, outputs finite, N >= 0.
+    let suggested: f64 = log
+        .split("set solver.rk4_step <= ")
+        .nth(1)
+        .and_then(|rest| rest.split(' ').next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no suggested step in: {log}"));
+    assert!((3.5e-6..=3.9e-6).contains(&suggested), "{suggested}");
     assert_eq!(fmu.reset(), fmi2OK);
-    assert_eq!(fmu.init_at(0.0), fmi2OK);
-    run_checked(&fmu, 5, 1e-4);
+    assert_eq!(fmu.set_real(VR_SPEED, 0.01), fmi2OK);
+    assert_eq!(fmu.set_real(VR_RK4_STEP, suggested), fmi2OK);
+    assert_eq!(fmu.init_at(0.0), fmi2OK, "{}", fmu.log_text());
+    run_checked(&fmu, 500, 1e-4);
+    let d = fmu.get_real(VR_DISTANCE);
+    assert!((d - 0.01 * 0.05).abs() < 1e-15, "{d}");
     // Below the bound: refused at the setter, the old value kept.
     let fmu = Fmu::new("slower");
     assert_eq!(fmu.set_real(VR_SPEED, 0.0), fmi2Error);
@@ -321,4 +346,172 @@ fn missing_and_directory_profile_paths_fail_naming_them() {
     bad_profile(&dir.0.join("absent.csv"), &["absent.csv"]);
     // A character device without end: read up to the size limit, then refused.
     bad_profile(std::path::Path::new("/dev/zero"), &["/dev/zero"]);
+}
+
+fn last_successful_time(fmu: &Fmu) -> f64 {
+    let mut t = f64::NAN;
+    let s = unsafe {
+        wheelrail::fmi2GetRealStatus(
+            fmu.c,
+            wheelrail::fmi2::types::fmi2LastSuccessfulTime,
+            &mut t,
+        )
+    };
+    assert_eq!(s, fmi2OK);
+    t
+}
+
+#[test]
+fn speed_change_to_an_unstable_rk4_speed_during_the_run_discards_before_any_work() {
+    let fmu = Fmu::new("slowing down");
+    assert_eq!(fmu.init_at(0.0), fmi2OK, "{}", fmu.log_text());
+    run_checked(&fmu, 10, 1e-4);
+    let mut saved: wheelrail::fmi2::types::fmi2FMUstate = std::ptr::null_mut();
+    assert_eq!(
+        unsafe { wheelrail::fmi2GetFMUstate(fmu.c, &mut saved) },
+        fmi2OK
+    );
+    let d0 = fmu.get_real(VR_DISTANCE);
+    let z0 = fmu.get_real(VR_WHEEL_LEFT_Z);
+    // 0.02 m/s is stable (limit 1.54e-5 s >= 1e-5 s): runs.
+    assert_eq!(fmu.set_real(VR_SPEED, 0.02), fmi2OK);
+    assert_eq!(fmu.step(1e-3, 1e-4), fmi2OK, "{}", fmu.log_text());
+    // 0.01 m/s is not: the setter accepts the legal value, the next doStep refuses.
+    assert_eq!(fmu.set_real(VR_SPEED, 0.01), fmi2OK);
+    let before = fmu.log().len();
+    assert_eq!(fmu.step(1.1e-3, 1e-4), fmi2Discard);
+    let message = fmu.log()[before..]
+        .iter()
+        .map(|e| e.2.clone())
+        .collect::<String>();
+    for needle in [
+        "step refused at t = 0.0011 s",
+        "no integration done",
+        "vehicle.speed = 0.01 m/s",
+        "solver.rk4_step <=",
+    ] {
+        assert!(message.contains(needle), "{needle:?} not in: {message}");
+    }
+    assert_eq!(last_successful_time(&fmu), 1.1e-3);
+    let d = fmu.get_real(VR_DISTANCE);
+    assert!((d - (d0 + 0.02 * 1e-4)).abs() < 1e-15, "{d} vs {d0}");
+    assert!(fmu.get_real(VR_WHEEL_LEFT_Z).is_finite());
+    // Back to the saved state (at 50 km/h): the run goes on.
+    assert_eq!(unsafe { wheelrail::fmi2SetFMUstate(fmu.c, saved) }, fmi2OK);
+    assert_eq!(fmu.get_real(VR_WHEEL_LEFT_Z), z0);
+    assert_eq!(fmu.step(1e-3, 1e-4), fmi2OK, "{}", fmu.log_text());
+    assert_eq!(
+        unsafe { wheelrail::fmi2FreeFMUstate(fmu.c, &mut saved) },
+        fmi2OK
+    );
+    assert_eq!(fmu.reset(), fmi2OK);
+    assert_eq!(fmu.init_at(0.0), fmi2OK);
+    run_checked(&fmu, 5, 1e-4);
+}
+
+#[test]
+fn rk4_step_needing_more_than_max_steps_is_refused_at_once() {
+    // 100 s at 1e-5 s = 10^7 RK4 steps > the default cap 10^6 (~10 s of CPU): refused
+    // before any work, in well under a second.
+    let fmu = Fmu::new("huge step");
+    smooth(&fmu);
+    assert_eq!(fmu.init_at(0.0), fmi2OK);
+    let z0 = fmu.get_real(VR_WHEEL_LEFT_Z);
+    let start = std::time::Instant::now();
+    assert_eq!(fmu.step(0.0, 100.0), fmi2Discard);
+    let elapsed = start.elapsed().as_secs_f64();
+    assert!(elapsed < 0.5, "{elapsed} s");
+    let log = fmu.log_text();
+    for needle in [
+        "needs 10000000 RK4 steps",
+        "solver.max_steps = 1000000",
+        "stays at t = 0 s",
+        "<= 10 s",
+    ] {
+        assert!(log.contains(needle), "{needle:?} not in: {log}");
+    }
+    assert_eq!(last_successful_time(&fmu), 0.0);
+    assert_eq!(fmu.get_real(VR_WHEEL_LEFT_Z), z0);
+    assert_eq!(fmu.get_real(VR_DISTANCE), 0.0);
+    assert_eq!(fmu.reset(), fmi2OK);
+    // The cap is a parameter: 1000 steps allow a 10 ms step (exactly 1000) but not 10.01 ms.
+    smooth(&fmu);
+    assert_eq!(set_int(&fmu, VR_MAX_STEPS, 1000), fmi2OK);
+    assert_eq!(fmu.init_at(0.0), fmi2OK);
+    assert_eq!(fmu.step(0.0, 0.01), fmi2OK, "{}", fmu.log_text());
+    assert_eq!(fmu.step(0.01, 0.010_01), fmi2Discard);
+    assert_eq!(last_successful_time(&fmu), 0.01);
+    assert!(
+        fmu.log_text().contains("needs 1001 RK4 steps"),
+        "{}",
+        fmu.log_text()
+    );
+    assert_eq!(set_int(&fmu, VR_MAX_STEPS, 0), fmi2Error, "below the range");
+}
+
+#[test]
+fn dopri5_at_tolerance_1e_12_over_10_s_stops_at_max_steps_and_stays_usable() {
+    let fmu = Fmu::new("tight dopri5");
+    smooth(&fmu);
+    assert_eq!(set_int(&fmu, VR_SOLVER_METHOD, 2), fmi2OK);
+    assert_eq!(fmu.set_real(VR_RELATIVE_TOLERANCE, 1e-12), fmi2OK);
+    assert_eq!(fmu.set_real(VR_ABSOLUTE_TOLERANCE, 1e-16), fmi2OK);
+    assert_eq!(set_int(&fmu, VR_MAX_STEPS, 100_000), fmi2OK);
+    assert_eq!(fmu.set_real(VR_LEFT_FLAT_DEPTH, 0.2e-3), fmi2OK);
+    assert_eq!(fmu.init_at(0.0), fmi2OK, "{}", fmu.log_text());
+    let start = std::time::Instant::now();
+    assert_eq!(fmu.step(0.0, 10.0), fmi2Discard);
+    let elapsed = start.elapsed().as_secs_f64();
+    let reached = last_successful_time(&fmu);
+    eprintln!("DOPRI5 rtol 1e-12: 10^5 attempts reached t = {reached} s in {elapsed:.2} s");
+    assert!(reached > 0.0 && reached < 10.0, "{reached}");
+    let log = fmu.log_text();
+    for needle in [
+        "stopped at t = ",
+        "solver.max_steps = 100000 DOPRI5 step attempts",
+        "last accepted one",
+        "raise solver.max_steps",
+    ] {
+        assert!(log.contains(needle), "{needle:?} not in: {log}");
+    }
+    assert!(
+        log.contains(&format!("stopped at t = {reached} s")),
+        "{log}"
+    );
+    // getReal gives the last good state, at the reached time.
+    let v = fmu
+        .get_reals(&[VR_N_LEFT, VR_N_RIGHT, VR_WHEEL_LEFT_Z, VR_DISTANCE])
+        .unwrap();
+    assert!(
+        v.iter().all(|x| x.is_finite()) && v[0] > 0.0 && v[1] > 0.0,
+        "{v:?}"
+    );
+    let speed = fmu.get_real(VR_SPEED);
+    assert!(
+        (v[3] - speed * reached).abs() <= 1e-12 * v[3],
+        "{} vs {}",
+        v[3],
+        speed * reached
+    );
+    // fmi2Reset gives a working instance (the parameters back at their defaults).
+    assert_eq!(fmu.reset(), fmi2OK);
+    assert_eq!(fmu.init_at(0.0), fmi2OK);
+    run_checked(&fmu, 5, 1e-4);
+    // The default cap, 10^6: with the largest step held at 1e-6 s every attempt is
+    // accepted, so a 10 s step stops after exactly 10^6 steps, at t = 1 s (to rounding).
+    assert_eq!(fmu.reset(), fmi2OK);
+    smooth(&fmu);
+    assert_eq!(set_int(&fmu, VR_SOLVER_METHOD, 2), fmi2OK);
+    assert_eq!(fmu.set_real(VR_DOPRI5_MAX_STEP, 1e-6), fmi2OK);
+    assert_eq!(fmu.init_at(0.0), fmi2OK);
+    let start = std::time::Instant::now();
+    assert_eq!(fmu.step(0.0, 10.0), fmi2Discard);
+    let elapsed = start.elapsed().as_secs_f64();
+    let reached = last_successful_time(&fmu);
+    eprintln!("DOPRI5 h_max 1e-6 s: default cap reached t = {reached} s in {elapsed:.2} s");
+    assert!((reached - 1.0).abs() < 1e-6, "{reached}");
+    assert!(fmu
+        .log_text()
+        .contains("solver.max_steps = 1000000 DOPRI5 step attempts"));
+    assert!(fmu.get_real(VR_WHEEL_LEFT_Z).is_finite());
 }

@@ -9,7 +9,10 @@ pub mod dopri5;
 pub mod rk4;
 
 pub use dopri5::{dopri5_step, Dopri5, Dopri5Step};
-pub use rk4::{rk4_step, Rk4};
+pub use rk4::{
+    rk4_amplification, rk4_max_stable_step, rk4_stability_radius, rk4_step, Rk4,
+    RK4_REAL_STABILITY_LIMIT,
+};
 
 /// An ODE system `dx/dt = f(t, x)` with `N` states.
 pub trait OdeSystem<const N: usize> {

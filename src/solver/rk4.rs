@@ -14,7 +14,7 @@
 //! [`Rk4::advance`] splits `[t, t_end]` into `n` equal steps, `n = ceil((t_end - t)/step)`,
 //! so the nominal step is an upper bound and the last step lands on `t_end` exactly.
 
-use nalgebra::SVector;
+use nalgebra::{Complex, SVector};
 
 use super::{all_finite, check_interval, OdeSystem, SolverError};
 
@@ -200,6 +200,90 @@ impl Rk4 {
     }
 }
 
+/// Stability limit of classical RK4 on the negative real axis: `|R(z)| <= 1` for real
+/// `z` in `[-RK4_REAL_STABILITY_LIMIT, 0]`. `R(z) = 1` there gives
+/// `z (1 + z/2 + z^2/6 + z^3/24) = 0`, and the limit is minus the real root of
+/// `z^3 + 4 z^2 + 12 z + 24 = 0` (HNW I, section IV.2, fig. 2.1: "-2.78").
+pub const RK4_REAL_STABILITY_LIMIT: f64 = 2.785_293_563_405_282;
+
+/// RK4's stability function `R(z) = 1 + z + z^2/2 + z^3/6 + z^4/24` (HNW II, eq. IV.2.3):
+/// one step of size `h` multiplies a mode `y' = lambda y` by `R(h lambda)`. The step is
+/// stable for that mode when `|R(h lambda)| <= 1`.
+pub fn rk4_amplification(z: Complex<f64>) -> Complex<f64> {
+    // Horner: 1 + z (1 + z/2 (1 + z/3 (1 + z/4)))
+    let one = Complex::new(1.0, 0.0);
+    one + z * (one + z * 0.5 * (one + z / 3.0 * (one + z * 0.25)))
+}
+
+/// `|R(z)|^2 <= 1` with a rounding allowance (on the imaginary axis `|R(iy)|^2 = 1 - y^6/72
+/// + y^8/576` differs from 1 by less than an ulp for small `y`).
+fn inside(z: Complex<f64>) -> bool {
+    rk4_amplification(z).norm_sqr() <= 1.0 + 1e-12
+}
+
+/// Distance from the origin to the boundary of RK4's stability region along the ray of
+/// `direction` (any complex number with `Re <= 0`; its length does not matter): the
+/// largest `rho` with `|R(s u)| <= 1` for every `s` in `[0, rho]`, `u = direction /
+/// |direction|`. 2.7853 on the negative real axis, `2 sqrt(2)` on the imaginary axis;
+/// 0 for a direction with `Re > 0` or zero. Found by a scan in steps of 1e-3 (the region
+/// lies inside `|z| < 3`) and bisection to ~1e-15.
+pub fn rk4_stability_radius(direction: Complex<f64>) -> f64 {
+    let norm = direction.norm();
+    if !(norm.is_finite() && norm > 0.0) || direction.re > 0.0 {
+        return 0.0;
+    }
+    let u = direction / norm;
+    let ds = 1e-3;
+    let mut lo = 0.0;
+    let mut k = 1;
+    loop {
+        let s = k as f64 * ds;
+        if !inside(u * s) {
+            break;
+        }
+        lo = s;
+        k += 1;
+        if s > 4.0 {
+            return lo; // not reached for Re(u) <= 0; a guard against an endless loop
+        }
+    }
+    let mut hi = lo + ds;
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if inside(u * mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
+
+/// Largest RK4 step, s, that is stable for every mode `lambda` (1/s) of a linear(ised)
+/// system: `min over lambda of rk4_stability_radius(lambda) / |lambda|`. Modes with
+/// `Re lambda > 0` (the exact solution grows: no step can make them decay) count as
+/// neutral oscillations at their frequency `Im lambda` (limit `2 sqrt(2) / |Im lambda|`);
+/// growing real modes are skipped. `f64::INFINITY` when no mode limits the step.
+/// Returns the step and the limiting eigenvalue.
+pub fn rk4_max_stable_step<I>(eigenvalues: I) -> (f64, Option<Complex<f64>>)
+where
+    I: IntoIterator<Item = Complex<f64>>,
+{
+    let mut best = (f64::INFINITY, None);
+    for lambda in eigenvalues {
+        let direction = Complex::new(lambda.re.min(0.0), lambda.im);
+        let magnitude = direction.norm();
+        if !(magnitude.is_finite() && magnitude > 0.0) {
+            continue;
+        }
+        let h = rk4_stability_radius(direction) / magnitude;
+        if h < best.0 {
+            best = (h, Some(lambda));
+        }
+    }
+    best
+}
+
 fn check_step(step: f64) -> Result<(), SolverError> {
     if step.is_finite() && step > 0.0 {
         Ok(())
@@ -249,6 +333,25 @@ mod tests {
         assert_eq!(Rk4::from_words(&rk.to_words()).unwrap(), rk);
         assert!(Rk4::from_words(&[0, 0]).is_err());
         assert!(Rk4::from_words(&[1]).is_err());
+    }
+
+    #[test]
+    fn real_axis_limit_is_the_root_of_the_cubic() {
+        // z^3 + 4 z^2 + 12 z + 24 = 0 at z = -limit, to rounding.
+        let z = -RK4_REAL_STABILITY_LIMIT;
+        let cubic = z * z * z + 4.0 * z * z + 12.0 * z + 24.0;
+        assert!(cubic.abs() < 1e-13, "{cubic}");
+        let r = rk4_amplification(Complex::new(z, 0.0));
+        assert!((r.re - 1.0).abs() < 1e-14 && r.im == 0.0, "{r}");
+        let radius = rk4_stability_radius(Complex::new(-1.0, 0.0));
+        assert!(
+            (radius - RK4_REAL_STABILITY_LIMIT).abs() < 1e-12,
+            "{radius}"
+        );
+        // Imaginary axis: |R(iy)| = 1 at y = 2 sqrt(2) (|R(iy)|^2 = 1 - y^6/72 + y^8/576).
+        let radius = rk4_stability_radius(Complex::new(0.0, 1.0));
+        assert!((radius - 8f64.sqrt()).abs() < 1e-6, "{radius}");
+        assert_eq!(rk4_stability_radius(Complex::new(1e-3, 1.0)), 0.0);
     }
 
     #[test]
