@@ -122,6 +122,18 @@ fn speed_at_the_lower_bound_0_01_m_per_s() {
     run_checked(&fmu, 500, 1e-4);
     let d = fmu.get_real(VR_DISTANCE);
     assert!((d - 0.01 * 0.05).abs() < 1e-15, "{d}");
+    // 0.02 m/s: stable (limit 1.54e-5 s) but above half the limit: fmi2Warning saying so,
+    // and the run works.
+    let fmu = Fmu::new("slowish rk4");
+    assert_eq!(fmu.set_real(VR_SPEED, 0.02), fmi2OK);
+    assert_eq!(fmu.init_at(0.0), fmi2Warning, "{}", fmu.log_text());
+    assert!(
+        fmu.log_text()
+            .contains("above half the stability limit 1.5438e-5 s"),
+        "{}",
+        fmu.log_text()
+    );
+    run_checked(&fmu, 100, 1e-4);
     // Below the bound: refused at the setter, the old value kept.
     let fmu = Fmu::new("slower");
     assert_eq!(fmu.set_real(VR_SPEED, 0.0), fmi2Error);

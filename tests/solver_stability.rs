@@ -22,8 +22,10 @@ use wheelrail::solver::{
 };
 
 fn sim_at(speed: f64, settings: &SolverSettings) -> Simulation {
-    let mut p = Parameters::default();
-    p.speed = speed;
+    let p = Parameters {
+        speed,
+        ..Parameters::default()
+    };
     Simulation::new(p, settings, None, 0.0).expect("default model builds")
 }
 
@@ -246,4 +248,25 @@ fn dopri5_controller_copes_at_0_01_m_per_s() {
         "{}",
         sim.state()[DOF + PHI_W]
     );
+}
+
+#[test]
+fn coarse_boundary_scan_agrees_with_a_fine_one_on_every_ray() {
+    // rk4_stability_radius scans in steps of 1e-2: compare it with a scan in steps of 1e-5
+    // on rays from 90 to 180 degrees (every half degree) to rule out a thin excursion of
+    // the boundary that the coarse scan would step over.
+    for k in 0..=180 {
+        let theta = std::f64::consts::FRAC_PI_2 * (1.0 + k as f64 / 180.0);
+        let u = Complex::from_polar(1.0, theta);
+        let fine = (1..)
+            .map(|i| i as f64 * 1e-5)
+            .find(|&s| rk4_amplification(u * s).norm_sqr() > 1.0 + 1e-12)
+            .unwrap();
+        let coarse = rk4_stability_radius(u);
+        assert!(
+            (coarse - fine).abs() <= 1e-5,
+            "theta {theta}: {coarse} vs {fine}"
+        );
+        assert!((2.5..3.1).contains(&coarse), "theta {theta}: {coarse}");
+    }
 }

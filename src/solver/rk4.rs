@@ -225,15 +225,17 @@ fn inside(z: Complex<f64>) -> bool {
 /// `direction` (any complex number with `Re <= 0`; its length does not matter): the
 /// largest `rho` with `|R(s u)| <= 1` for every `s` in `[0, rho]`, `u = direction /
 /// |direction|`. 2.7853 on the negative real axis, `2 sqrt(2)` on the imaginary axis;
-/// 0 for a direction with `Re > 0` or zero. Found by a scan in steps of 1e-3 (the region
-/// lies inside `|z| < 3`) and bisection to ~1e-15.
+/// 0 for a direction with `Re > 1e-12 |direction|` or zero. Found by a scan in steps of 1e-2 (the region
+/// lies inside `|z| < 3.1`; its boundary is smooth, with no spike thinner than that) and
+/// bisection to ~1e-15.
 pub fn rk4_stability_radius(direction: Complex<f64>) -> f64 {
     let norm = direction.norm();
-    if !(norm.is_finite() && norm > 0.0) || direction.re > 0.0 {
+    // Re > 0 beyond rounding (a ray at exactly 90 degrees from `from_polar` has Re ~ 6e-17).
+    if !(norm.is_finite() && norm > 0.0) || direction.re > 1e-12 * norm {
         return 0.0;
     }
-    let u = direction / norm;
-    let ds = 1e-3;
+    let u = Complex::new(direction.re.min(0.0), direction.im) / norm;
+    let ds = 1e-2;
     let mut lo = 0.0;
     let mut k = 1;
     loop {
@@ -263,7 +265,8 @@ pub fn rk4_stability_radius(direction: Complex<f64>) -> f64 {
 /// system: `min over lambda of rk4_stability_radius(lambda) / |lambda|`. Modes with
 /// `Re lambda > 0` (the exact solution grows: no step can make them decay) count as
 /// neutral oscillations at their frequency `Im lambda` (limit `2 sqrt(2) / |Im lambda|`);
-/// growing real modes are skipped. `f64::INFINITY` when no mode limits the step.
+/// growing real modes are skipped. Eigenvalues with `Im < 0` are skipped too (for a real
+/// system each has its conjugate, same limit). `f64::INFINITY` when no mode limits the step.
 /// Returns the step and the limiting eigenvalue.
 pub fn rk4_max_stable_step<I>(eigenvalues: I) -> (f64, Option<Complex<f64>>)
 where
@@ -271,6 +274,9 @@ where
 {
     let mut best = (f64::INFINITY, None);
     for lambda in eigenvalues {
+        if lambda.im < 0.0 {
+            continue; // a real system's eigenvalues come in conjugate pairs: same limit
+        }
         let direction = Complex::new(lambda.re.min(0.0), lambda.im);
         let magnitude = direction.norm();
         if !(magnitude.is_finite() && magnitude > 0.0) {
