@@ -279,21 +279,32 @@ impl Rk4Stability {
     /// and the fixes.
     pub fn message(&self) -> String {
         let l = self.limiting_eigenvalue;
+        // Name the mode: the creep-damped roll when the cheap bound explains the eigenvalue.
+        let mode = if self.creep_roll_rate >= 0.5 * l.norm() {
+            format!(
+                "wheelset roll damped by the creep forces, G a b C22 r^2 / (I_wx v) = {:.4e} \
+                 1/s, grows as 1/v",
+                self.creep_roll_rate
+            )
+        } else {
+            format!(
+                "a contact/track mode; the creep damping of the roll is only {:.4e} 1/s",
+                self.creep_roll_rate
+            )
+        };
         format!(
             "solver.rk4_step = {:.3e} s is unstable at vehicle.speed = {} m/s (t = {} s): the \
-             stiffest mode of the linearised model, lambda = {:.4e}{:+.4e}i 1/s (wheelset roll \
-             damped by the creep forces, G a b C22 r^2 / (I_wx v) = {:.4e} 1/s, grows as 1/v), \
-             needs |R(h lambda)| <= 1, RK4's stability limit (h |lambda| <= {:.4} on the negative \
-             real axis); here h |lambda| = {:.4} and |R| = {:.4}, so the largest stable step is \
-             {:.4e} s. Fixes: set solver.rk4_step <= {:.2e} s (half the limit, a margin for load \
-             peaks), or solver.method = 2 (DOPRI5, adaptive, stable at any speed), or a higher \
-             vehicle.speed.",
+             stiffest mode of the linearised model, lambda = {:.4e}{:+.4e}i 1/s ({mode}), \
+             needs |R(h lambda)| <= 1, RK4's stability limit (h |lambda| <= {:.4} on the \
+             negative real axis); here h |lambda| = {:.4} and |R| = {:.4}, so the largest \
+             stable step is {:.4e} s. Fixes: set solver.rk4_step <= {:.2e} s (half the limit, \
+             a margin for load peaks), or solver.method = 2 (DOPRI5, which adapts its step to \
+             the stiffness), or a higher vehicle.speed.",
             self.step,
             self.speed,
             self.time,
             l.re,
             l.im,
-            self.creep_roll_rate,
             RK4_REAL_STABILITY_LIMIT,
             self.step * l.norm(),
             self.amplification,

@@ -186,6 +186,7 @@ fn suggested_step_is_half_the_limit_rounded_down_and_message_names_everything() 
     );
     assert!(s.amplification > 1.0, "{}", s.amplification);
     let m = s.message();
+    eprintln!("{m}");
     for needle in [
         "1.000e-5 s",
         "0.01 m/s",
@@ -195,6 +196,20 @@ fn suggested_step_is_half_the_limit_rounded_down_and_message_names_everything() 
     ] {
         assert!(m.contains(needle), "{needle:?} not in {m}");
     }
+    assert!(m.contains("damped by the creep forces"), "{m}");
+    // At 50 km/h a 1 ms step is unstable for the contact mode (limit 6.6e-4 s): the message
+    // names that mode, not the creep damping.
+    let coarse = SolverSettings {
+        rk4_step: 1e-3,
+        ..SolverSettings::default()
+    };
+    let s = sim_at(50.0 / 3.6, &coarse).rk4_stability().unwrap();
+    assert!(!s.is_stable(), "{s:?}");
+    assert!(
+        s.message().contains("a contact/track mode"),
+        "{}",
+        s.message()
+    );
     // DOPRI5 has no fixed step to check.
     let dopri = SolverSettings {
         kind: IntegratorKind::Dopri5,
