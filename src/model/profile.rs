@@ -94,11 +94,24 @@ pub struct MeasuredProfile {
     /// 0 one turn on), m/rad: `(eps_{i+1} - eps_i) / (theta_{i+1} - theta_i)`, so the hot
     /// path multiplies instead of dividing.
     slopes: Vec<f64>,
+    /// The same data laid out for the hot path, `n + 1` entries: entry `k` is the segment
+    /// that starts at sample `k - 1` (entry 0: the segment from the last sample, one turn
+    /// back, which covers angles before the first sample), so that "the number of samples
+    /// at or before theta" indexes it directly and one lookup touches one cache line.
+    segments: Vec<Segment>,
     /// `Some((theta_0, 1/h))` when the samples lie within `h/2` of a uniform grid
     /// `theta_0 + i h` (`h = (theta_{n-1} - theta_0)/(n - 1)`): the segment is then found in
     /// O(1) from `(theta - theta_0)/h` and corrected against the stored angles, giving exactly
     /// the segment of the binary search. `None`: binary search.
     grid: Option<(f64, f64)>,
+}
+
+/// One interpolation segment: left angle (rad), deviation there (m), slope (m/rad).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Segment {
+    angle: f64,
+    deviation: f64,
+    slope: f64,
 }
 
 /// Shortens `s` for an error message: at most 60 characters, control characters escaped.
@@ -114,7 +127,7 @@ impl MeasuredProfile {
     /// Completes validated samples with the lookup tables (segment slopes, grid detection).
     fn with_lookup(angles: Vec<f64>, deviations: Vec<f64>) -> Self {
         let n = angles.len();
-        let slopes = (0..n)
+        let slopes: Vec<f64> = (0..n)
             .map(|i| {
                 let (a0, e0) = (angles[i], deviations[i]);
                 let (a1, e1) = if i + 1 < n {
@@ -135,10 +148,22 @@ impl MeasuredProfile {
                 .enumerate()
                 .all(|(i, &a)| (a - (theta0 + i as f64 * h)).abs() < 0.5 * h);
         let grid = uniform.then_some((theta0, 1.0 / h));
+        let segments = std::iter::once(Segment {
+            angle: angles[n - 1] - TAU,
+            deviation: deviations[n - 1],
+            slope: slopes[n - 1],
+        })
+        .chain((0..n).map(|i| Segment {
+            angle: angles[i],
+            deviation: deviations[i],
+            slope: slopes[i],
+        }))
+        .collect();
         Self {
             angles,
             deviations,
             slopes,
+            segments,
             grid,
         }
     }
@@ -428,27 +453,28 @@ impl MeasuredProfile {
         &self.deviations
     }
 
-    /// Number of samples at or before `theta` (already wrapped into `[0, 2 pi)`), in
-    /// `0..=n`: what `angles.partition_point(|&a| a <= theta)` returns. O(1) on a uniform
-    /// grid (index guess `floor((theta - theta_0)/h) + 1`, then corrected against the
-    /// stored angles, so the result is the same as the binary search's), O(log n) else.
+    /// The number of samples at or before `theta` (in `[0, 2 pi)`, or NaN: then 0), i.e.
+    /// the binary search `partition_point(|a| a <= theta)`. On a uniform grid the guess
+    /// `floor((theta - theta_0)/h) + 1` is off by at most one and the correction loops
+    /// make it exact (`grid_lookup_equals_binary_search`).
     #[inline]
     fn samples_at_or_before(&self, theta: f64) -> usize {
-        let n = self.angles.len();
         let Some((theta0, inv_h)) = self.grid else {
             return self.angles.partition_point(|&a| a <= theta);
         };
+        let n = self.angles.len();
+        let segments = &self.segments[..=n];
+        // Clamped to [0, n] in floating point first (`max` maps NaN to 0), then truncated:
+        // for q >= -1 that is floor(q) + 1, and q < 0 (before the first sample) gives 0
+        // as it must. The i64 conversion is a single instruction on x86-64, the usize one
+        // is not.
         let q = (theta - theta0) * inv_h;
-        // Truncation equals floor for q >= 0; q < 0 means before the first sample.
-        let mut k = if q >= 0.0 {
-            ((q as usize).saturating_add(1)).min(n)
-        } else {
-            0
-        };
-        while k > 0 && self.angles[k - 1] > theta {
+        let mut k = (q + 1.0).max(0.0).min(n as f64) as i64 as usize;
+        // segments[k].angle is sample k - 1 (k >= 1), segments[k + 1].angle sample k.
+        while k > 0 && segments[k].angle > theta {
             k -= 1;
         }
-        while k < n && self.angles[k] <= theta {
+        while k < n && segments[k + 1].angle <= theta {
             k += 1;
         }
         k
@@ -459,23 +485,16 @@ impl MeasuredProfile {
     /// unwrapping by 2 pi where the segment crosses 0 (the left end is then one turn back).
     #[inline]
     fn segment(&self, theta: f64) -> (f64, f64, f64) {
-        let n = self.angles.len();
-        let k = self.samples_at_or_before(theta);
-        if k == 0 {
-            // Before the first sample: segment from the last sample (one turn back).
-            (
-                self.angles[n - 1] - TAU,
-                self.deviations[n - 1],
-                self.slopes[n - 1],
-            )
-        } else {
-            // From sample k - 1 to sample k (or, for k = n, to sample 0 one turn on).
-            (
-                self.angles[k - 1],
-                self.deviations[k - 1],
-                self.slopes[k - 1],
-            )
-        }
+        let s = self.segments[self.samples_at_or_before(theta)];
+        (s.angle, s.deviation, s.slope)
+    }
+
+    /// [`MeasuredProfile::deviation_at_angle`] for `theta` already in `[0, 2 pi)` (or
+    /// NaN, which gives NaN): the hot path.
+    #[inline]
+    fn deviation_in_range(&self, theta: f64) -> f64 {
+        let s = &self.segments[self.samples_at_or_before(theta)];
+        s.deviation + s.slope * (theta - s.angle)
     }
 
     /// Deviation at wheel angle `theta` (rad, any value; wrapped into `[0, 2 pi)`), m:
@@ -777,7 +796,7 @@ impl WheelProfile {
     /// The irregularity `eps(s)` after rolling `s` m (MODEL_NOTES: radial depth of the
     /// profile deviation, positive = material missing), m. Periodic in `2 pi r`; NaN for a
     /// non-finite `s`. Hot path: a few flops, one binary search, no allocation.
-    #[inline]
+    #[inline(always)]
     pub fn radial_deviation(&self, distance_rolled: f64) -> f64 {
         if self.measured.is_none() && self.flat.is_none() && self.polygon.is_none() {
             return 0.0;
@@ -789,7 +808,8 @@ impl WheelProfile {
         let theta = self.wheel_angle(distance_rolled);
         let mut eps = 0.0;
         if let Some(m) = &self.measured {
-            eps += m.deviation_at_angle(theta);
+            // `wheel_angle` returns [0, 2 pi) for finite s.
+            eps += m.deviation_in_range(theta);
         }
         if let Some(p) = &self.polygon {
             // eps = a cos(k theta - phase)

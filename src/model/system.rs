@@ -7,11 +7,12 @@
 //! of the direction of travel) goes up: a point at lateral position y moves by
 //! `z + y phi`. Twelve states: the six displacements, then their velocities.
 
+use std::cell::Cell;
 use std::sync::Arc;
 
 use nalgebra::SVector;
 
-use super::creep::{kalker_coefficients, CreepForces, CreepLaw, Creepages};
+use super::creep::{kalker_coefficients, CreepForces, CreepLaw, Creepages, TangentialLaw};
 use super::hertz::{hertz_contact, ContactGeometry, HertzContact, HertzError};
 use super::params::{ParameterError, Parameters, WheelParameters};
 use super::profile::{MeasuredProfile, Polygon, ProfileError, WheelFlat, WheelProfile};
@@ -71,6 +72,92 @@ pub struct Wheel {
     pub spin: f64,
     /// Lateral position of the contact point, m (+d_c/2 left, -d_c/2 right).
     pub arm: f64,
+    /// The same constants folded for the right-hand side (see [`ContactConstants`]).
+    pub folded: ContactConstants,
+}
+
+/// Per-wheel constants of the right-hand side, folded from [`HertzContact`] and
+/// [`CreepLaw`] once at construction so that one contact costs one square root.
+///
+/// With `a = a1 N^(1/3)`, `b = b1 N^(1/3)` and `N = K_H delta^(3/2)` (seed eq. 1,
+/// MODEL_NOTES item 7), `N^(1/3) = K_H^(1/3) sqrt(delta)`, hence `a b = a1 b1 K_H^(2/3)
+/// delta`: the creep coefficients of seed eq. 4 are polynomials in `sqrt(delta)`,
+/// `f11 = G C11 a b`, `f22 = G C22 a b`, `f23 = G C23 (a b)^(3/2)`. Kalker's simplified
+/// theory (seed eq. 8-9) gives the same `f11`, `f22` (`8 a^2 b / (3 S1) = G C11 a b`) and
+/// `3/4` of `f23` (`pi a^3 b / (4 S3) = (3/4) G C23 (a b)^(3/2)`), so both laws fold
+/// into the same three numbers.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactConstants {
+    /// Hertz constant K_H, N/m^1.5 (copied from [`HertzContact::k_h`]).
+    pub k_h: f64,
+    /// `f11 / delta = G C11 a1 b1 K_H^(2/3)`, N/m.
+    pub longitudinal_per_penetration: f64,
+    /// `f22 / delta = G C22 a1 b1 K_H^(2/3)`, N/m.
+    pub lateral_per_penetration: f64,
+    /// Spin force per `delta^(3/2)`: `f23 phi / delta^(3/2)` with the wheel's spin
+    /// creepage `phi` (constant), N/m^1.5.
+    pub spin_force_per_penetration: f64,
+    /// Inverse rolling radius 1/r, 1/m.
+    pub inverse_radius: f64,
+    /// Friction coefficient when saturation is on.
+    pub saturation: Option<f64>,
+}
+
+impl ContactConstants {
+    fn new(hertz: &HertzContact, creep: &CreepLaw, spin: f64, radius: f64) -> Self {
+        let g = creep.shear_modulus;
+        let c = &creep.coefficients;
+        let k_cbrt = hertz.k_h.cbrt();
+        let ab_per_penetration = hertz.a1 * hertz.b1 * k_cbrt * k_cbrt;
+        let spin_factor = match creep.law {
+            TangentialLaw::KalkerLinear => 1.0,
+            TangentialLaw::KalkerSimplified => 0.75,
+        };
+        Self {
+            k_h: hertz.k_h,
+            longitudinal_per_penetration: g * c.c11 * ab_per_penetration,
+            lateral_per_penetration: g * c.c22 * ab_per_penetration,
+            spin_force_per_penetration: spin_factor
+                * g
+                * c.c23
+                * ab_per_penetration
+                * ab_per_penetration.sqrt()
+                * spin,
+            inverse_radius: 1.0 / radius,
+            saturation: creep.saturation,
+        }
+    }
+
+    /// `(N, F_y)` at penetration `delta` with creepages `(nu_x, nu_y)`: seed eq. 1 and 3
+    /// with the saturation of [`CreepLaw::forces`]; `(0, 0)` out of contact.
+    #[inline(always)]
+    fn normal_and_lateral(&self, delta: f64, nu_x: f64, nu_y: f64) -> (f64, f64) {
+        if !(delta > 0.0) {
+            return (0.0, 0.0);
+        }
+        let root = delta.sqrt();
+        let normal = self.k_h * delta * root;
+        let lateral =
+            -(self.lateral_per_penetration * nu_y + self.spin_force_per_penetration * root) * delta;
+        match self.saturation {
+            None => (normal, lateral),
+            Some(mu) => {
+                let longitudinal = -self.longitudinal_per_penetration * nu_x * delta;
+                let f = longitudinal.hypot(lateral);
+                if f > 0.0 {
+                    let u = f / (mu * normal);
+                    let scale = if u < 3.0 {
+                        1.0 - u / 3.0 + u * u / 27.0
+                    } else {
+                        1.0 / u
+                    };
+                    (normal, lateral * scale)
+                } else {
+                    (normal, lateral)
+                }
+            }
+        }
+    }
 }
 
 /// Quantities at one contact, computed from a state.
@@ -131,6 +218,16 @@ impl Inputs {
     }
 }
 
+/// What one side contributes to the right-hand side, N (signs as in [`Forces`]).
+#[derive(Debug, Clone, Copy)]
+struct SideTerms {
+    normal: f64,
+    lateral: f64,
+    suspension: f64,
+    pad: f64,
+    ballast: f64,
+}
+
 /// The wheelset-track system: parameters turned into the constants the right-hand side
 /// needs, plus the time-varying context (speed, distance rolled, inputs).
 #[derive(Debug, Clone, PartialEq)]
@@ -152,6 +249,12 @@ pub struct WheelsetTrack {
     distance_at_reference: f64,
     distance_reference_time: f64,
     pub inputs: Inputs,
+    /// The irregularities `[eps_L, eps_R]` at the distance of the last right-hand side:
+    /// RK4's second and third stages share a time, as do its last stage and the next
+    /// step's first (and DOPRI5's FSAL stage), so every other profile lookup is saved.
+    /// Interior mutability keeps `derivative(&self)`; it makes the type `!Sync`, which
+    /// no caller needs (each thread owns its model).
+    irregularity_memo: Cell<(f64, [f64; 2])>,
 }
 
 /// Loads a measured profile file; the resolver turns a relative name into a path.
@@ -221,12 +324,14 @@ impl Wheel {
             shear_modulus: p.shear_modulus,
             saturation: p.saturation.then_some(p.friction_coefficient),
         };
+        let spin = sign * wheel.contact_angle.sin() / wheel.rolling_radius;
         Ok(Self {
+            folded: ContactConstants::new(&hertz, &creep, spin, wheel.rolling_radius),
             hertz,
             creep,
             profile: load_profile(wheel, side, resource_dir)?,
             radius: wheel.rolling_radius,
-            spin: sign * wheel.contact_angle.sin() / wheel.rolling_radius,
+            spin,
             arm: sign * 0.5 * p.contact_distance,
         })
     }
@@ -268,6 +373,7 @@ impl WheelsetTrack {
             distance_at_reference: 0.0,
             distance_reference_time: 0.0,
             inputs: Inputs::default(),
+            irregularity_memo: Cell::new((f64::NAN, [0.0; 2])),
             parameters,
         })
     }
@@ -443,17 +549,119 @@ impl WheelsetTrack {
         [zw_dd, phiw_dd, zrl_dd, zrr_dd, zs_dd, phis_dd]
     }
 
-    /// The right-hand side dx/dt = f(t, x).
+    /// `[eps_L, eps_R]` after rolling `s` m ([`WheelProfile::radial_deviation`]), reusing
+    /// the last result when `s` is the same (see `irregularity_memo`).
+    #[inline]
+    pub fn irregularities(&self, s: f64) -> [f64; 2] {
+        let (s_memo, eps_memo) = self.irregularity_memo.get();
+        // A NaN key (the initial one, or a NaN distance) never matches; -0 matches +0,
+        // where the profiles agree.
+        if s == s_memo {
+            return eps_memo;
+        }
+        let eps = [
+            self.wheels[0].profile.radial_deviation(s),
+            self.wheels[1].profile.radial_deviation(s),
+        ];
+        self.irregularity_memo.set((s, eps));
+        eps
+    }
+
+    /// The forces of side `i` (0 left, 1 right) that [`WheelsetTrack::derivative`] needs,
+    /// as in [`WheelsetTrack::forces`].
+    #[inline(always)]
+    fn side_terms(
+        &self,
+        i: usize,
+        eps: f64,
+        x: &State,
+        inv_speed: f64,
+        dt_inputs: f64,
+    ) -> SideTerms {
+        let p = &self.parameters;
+        let wheel = &self.wheels[i];
+        let k = &wheel.folded;
+        let side = 1.0 - 2.0 * i as f64;
+        let (z_w, phi_w, vz_w, vphi_w) = (x[Z_W], x[PHI_W], x[DOF + Z_W], x[DOF + PHI_W]);
+        let (z_s, phi_s, vz_s, vphi_s) = (x[Z_S], x[PHI_S], x[DOF + Z_S], x[DOF + PHI_S]);
+        let z_rail = x[Z_RL + i];
+        let v_rail = x[DOF + Z_RL + i];
+        // Contact and creepages as in `forces` (seed eq. 1, 3, 15 per MODEL_NOTES).
+        let delta = z_rail - (z_w + wheel.arm * phi_w) - eps;
+        let nu_x = eps * k.inverse_radius - wheel.arm * vphi_w * inv_speed;
+        let nu_y = wheel.radius * vphi_w * inv_speed;
+        let (normal, lateral) = k.normal_and_lateral(delta, nu_x, nu_y);
+
+        let inputs = &self.inputs;
+        let bogie_z = inputs.bogie_z[i] + inputs.bogie_z_slope[i] * dt_inputs;
+        let bogie_v = inputs.bogie_v[i] + inputs.bogie_v_slope[i] * dt_inputs;
+        let force_ext = inputs.force_ext[i] + inputs.force_ext_slope[i] * dt_inputs;
+        let susp_z = z_w + side * p.suspension_half_distance * phi_w;
+        let susp_v = vz_w + side * p.suspension_half_distance * vphi_w;
+        let seat_z = z_s + side * p.rail_seat_half_distance * phi_s;
+        let seat_v = vz_s + side * p.rail_seat_half_distance * vphi_s;
+        let end_z = z_s + side * p.ballast_half_distance * phi_s;
+        let end_v = vz_s + side * p.ballast_half_distance * vphi_s;
+        SideTerms {
+            normal,
+            lateral,
+            suspension: -self.static_loads[i]
+                - p.primary_stiffness * (susp_z - bogie_z - self.suspension_reference[i])
+                - p.primary_damping * (susp_v - bogie_v)
+                + force_ext,
+            pad: p.pad_stiffness * (z_rail - seat_z) + p.pad_damping * (v_rail - seat_v),
+            ballast: -p.ballast_stiffness * end_z - p.ballast_damping * end_v,
+        }
+    }
+
+    /// The right-hand side dx/dt = f(t, x): the same equations as
+    /// [`WheelsetTrack::accelerations`] of [`WheelsetTrack::forces`], written for speed.
+    /// Only what the accelerations need is computed (N and F_y per wheel; F_x only for
+    /// the saturation), with the contact constants folded in [`ContactConstants`];
+    /// `tests/model_system.rs` checks that both paths agree to rounding.
     #[inline]
     pub fn derivative(&self, t: f64, x: &State) -> State {
-        let f = self.forces(t, x);
-        let acc = self.accelerations(x, &f);
-        let mut dx = State::zeros();
-        for k in 0..DOF {
-            dx[k] = x[DOF + k];
-            dx[DOF + k] = acc[k];
-        }
-        dx
+        let p = &self.parameters;
+        let phi_w = x[PHI_W];
+        let s = self.distance_rolled(t);
+        let inv_speed = 1.0 / self.speed;
+        let dt_inputs = t - self.inputs.reference_time;
+
+        // Both sides written out (constant indices: no bounds checks, no loop).
+        let eps = self.irregularities(s);
+        let l = self.side_terms(0, eps[0], x, inv_speed, dt_inputs);
+        let r = self.side_terms(1, eps[1], x, inv_speed, dt_inputs);
+        let [wl, wr] = &self.wheels;
+        // The accelerations of `accelerations` (Newton-Euler, docs/model.md section 3).
+        let zw_dd = (l.suspension + r.suspension + l.normal + r.normal - self.wheelset_weight)
+            / p.wheelset_mass
+            + self.curve_acceleration * phi_w;
+        let phiw_dd = (p.suspension_half_distance * (l.suspension - r.suspension)
+            + wl.arm * l.normal
+            + wr.arm * r.normal
+            + wl.radius * l.lateral
+            + wr.radius * r.lateral)
+            / p.wheelset_roll_inertia;
+        let zrl_dd = (-l.normal - l.pad) / p.rail_mass;
+        let zrr_dd = (-r.normal - r.pad) / p.rail_mass;
+        let zs_dd = (l.pad + r.pad + l.ballast + r.ballast) / p.sleeper_mass;
+        let phis_dd = (p.rail_seat_half_distance * (l.pad - r.pad)
+            + p.ballast_half_distance * (l.ballast - r.ballast))
+            / p.sleeper_roll_inertia;
+        State::from([
+            x[DOF + Z_W],
+            x[DOF + PHI_W],
+            x[DOF + Z_RL],
+            x[DOF + Z_RR],
+            x[DOF + Z_S],
+            x[DOF + PHI_S],
+            zw_dd,
+            phiw_dd,
+            zrl_dd,
+            zrr_dd,
+            zs_dd,
+            phis_dd,
+        ])
     }
 
     /// Total mechanical energy, J: kinetic energy of all bodies plus the potential energy
@@ -493,5 +701,124 @@ impl OdeSystem<STATES> for WheelsetTrack {
     #[inline]
     fn rhs(&self, t: f64, x: &State) -> State {
         self.derivative(t, x)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::creep::TangentialLaw;
+    use crate::model::equilibrium::static_equilibrium;
+
+    /// The reference path: the full force assembly, then the accelerations.
+    fn reference_derivative(model: &WheelsetTrack, t: f64, x: &State) -> State {
+        let f = model.forces(t, x);
+        let acc = model.accelerations(x, &f);
+        let mut dx = State::zeros();
+        for k in 0..DOF {
+            dx[k] = x[DOF + k];
+            dx[DOF + k] = acc[k];
+        }
+        dx
+    }
+
+    /// A model with every irregularity kind (measured file, flat, polygon) on the left,
+    /// a flat on the right, optional saturation and the simplified law.
+    fn model(saturation: bool, law: TangentialLaw) -> WheelsetTrack {
+        let resources = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("resources");
+        let mut p = Parameters::default();
+        p.saturation = saturation;
+        p.friction_coefficient = 0.05; // small, so that saturation is reached
+        p.tangential_law = law;
+        let left = &mut p.left.irregularity;
+        left.profile_file = Some("profiles/synthetic_left.csv".into());
+        left.flat_depth = 3e-4;
+        left.polygon_order = 7;
+        left.polygon_amplitude = 2e-5;
+        p.right.irregularity.flat_depth = 5e-4;
+        p.right.irregularity.flat_position = 1.0;
+        p.right.contact_angle = 0.05;
+        let mut m = WheelsetTrack::new(p, Some(&resources)).expect("model builds");
+        // Sets the suspension reference, as a run does.
+        static_equilibrium(&mut m, 0.0).expect("equilibrium");
+        m.inputs = Inputs {
+            reference_time: 0.01,
+            bogie_z: [1e-4, -2e-4],
+            bogie_z_slope: [3e-3, 1e-3],
+            bogie_v: [0.01, -0.02],
+            bogie_v_slope: [0.5, -0.1],
+            force_ext: [150.0, -80.0],
+            force_ext_slope: [1e3, 2e3],
+        };
+        m
+    }
+
+    /// The fast right-hand side equals the reference assembly to rounding, for states
+    /// around equilibrium with random perturbations (contact loss on some draws), at many
+    /// times (so the profile, flat and polygon are all visited), with the memo both hit
+    /// and missed.
+    #[test]
+    fn derivative_equals_forces_then_accelerations() {
+        let mut seed: u64 = 0x2545_F491_4F6C_DD1D;
+        let mut uniform = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut lost_contact = 0;
+        let mut saturated = 0;
+        for (saturation, law) in [
+            (false, TangentialLaw::KalkerLinear),
+            (true, TangentialLaw::KalkerLinear),
+            (false, TangentialLaw::KalkerSimplified),
+            (true, TangentialLaw::KalkerSimplified),
+        ] {
+            let m = model(saturation, law);
+            let x0 = static_equilibrium(&mut m.clone(), 0.0).unwrap().state;
+            for draw in 0..4000 {
+                let t = 0.2 * (uniform() + 1.0);
+                let mut x = x0;
+                for k in 0..DOF {
+                    // ~0.1 mm and ~0.05 m/s perturbations: contact loss on some draws.
+                    x[k] += 1e-4 * uniform() * if k == PHI_W || k == PHI_S { 0.1 } else { 1.0 };
+                    x[DOF + k] += 0.05 * uniform();
+                }
+                let reference = reference_derivative(&m, t, &x);
+                let f = m.forces(t, &x);
+                lost_contact += f.contact.iter().filter(|c| !c.in_contact()).count();
+                saturated += f.contact.iter().filter(|c| c.forces.saturated).count();
+                // Twice: the second call is served by the irregularity memo.
+                for _ in 0..2 {
+                    let fast = m.derivative(t, &x);
+                    for k in 0..STATES {
+                        let scale = reference[k].abs().max(1e-3);
+                        assert!(
+                            (fast[k] - reference[k]).abs() <= 1e-12 * scale,
+                            "draw {draw}, state {k}: {} vs {}",
+                            fast[k],
+                            reference[k]
+                        );
+                    }
+                }
+            }
+        }
+        assert!(lost_contact > 100, "contact loss visited: {lost_contact}");
+        assert!(saturated > 100, "saturation visited: {saturated}");
+    }
+
+    /// The memo never hides a changed distance or a NaN.
+    #[test]
+    fn irregularity_memo_follows_the_distance() {
+        let m = model(false, TangentialLaw::KalkerLinear);
+        for s in [0.0, 0.013, 0.013, 1.7, 0.013, -0.0] {
+            let eps = m.irregularities(s);
+            assert_eq!(eps[0], m.wheels[0].profile.radial_deviation(s));
+            assert_eq!(eps[1], m.wheels[1].profile.radial_deviation(s));
+        }
+        assert!(m.irregularities(f64::NAN).iter().all(|e| e.is_nan()));
+        assert!(m.irregularities(f64::NAN).iter().all(|e| e.is_nan()));
+        let x = State::zeros();
+        assert!(m.derivative(f64::NAN, &x).iter().any(|v| v.is_nan()));
     }
 }
