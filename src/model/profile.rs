@@ -638,6 +638,8 @@ pub struct WheelProfile {
     pub flat: Option<WheelFlat>,
     /// Polygonal wear, if any.
     pub polygon: Option<Polygon>,
+    /// 1/r, 1/m: the wheel angle is a product on the hot path.
+    inverse_radius: f64,
 }
 
 impl WheelProfile {
@@ -703,6 +705,7 @@ impl WheelProfile {
             measured,
             flat,
             polygon,
+            inverse_radius: 1.0 / radius,
         })
     }
 
@@ -715,6 +718,7 @@ impl WheelProfile {
             measured: None,
             flat: None,
             polygon: None,
+            inverse_radius: 1.0 / radius,
         }
     }
 
@@ -750,7 +754,7 @@ impl WheelProfile {
     /// multiplication (fmod only far out, where that could round outside the range).
     #[inline]
     fn wheel_angle(&self, distance_rolled: f64) -> f64 {
-        let raw = distance_rolled / self.radius;
+        let raw = distance_rolled * self.inverse_radius;
         if (0.0..TAU).contains(&raw) {
             return raw;
         }

@@ -232,6 +232,9 @@ struct SideTerms {
 /// needs, plus the time-varying context (speed, distance rolled, inputs).
 #[derive(Debug, Clone, PartialEq)]
 pub struct WheelsetTrack {
+    /// The parameters the model was built from. Read-only after construction except
+    /// through [`WheelsetTrack::set_speed`]: the derived constants (Hertz, creep, inverse
+    /// masses) are not recomputed; build a new model to change the others.
     pub parameters: Parameters,
     pub wheels: [Wheel; 2],
     /// Static loads F_A, F_B through the suspension, N (downward on the wheelset).
@@ -245,6 +248,11 @@ pub struct WheelsetTrack {
     curve_acceleration: f64,
     /// Forward speed v, m/s (tunable: see [`WheelsetTrack::set_speed`]).
     speed: f64,
+    /// 1/v, s/m, kept with `speed` (the creepages divide by v on the hot path).
+    inverse_speed: f64,
+    /// Inverse masses and inertias in the order of the degrees of freedom (1/kg,
+    /// 1/(kg m^2)), from `parameters` at construction.
+    inverse_inertias: [f64; DOF],
     /// Distance rolled at `distance_reference_time`, m.
     distance_at_reference: f64,
     distance_reference_time: f64,
@@ -370,6 +378,15 @@ impl WheelsetTrack {
             wheelset_weight: parameters.wheelset_weight(),
             curve_acceleration: parameters.signed_centripetal_acceleration(),
             speed: parameters.speed,
+            inverse_speed: 1.0 / parameters.speed,
+            inverse_inertias: [
+                1.0 / parameters.wheelset_mass,
+                1.0 / parameters.wheelset_roll_inertia,
+                1.0 / parameters.rail_mass,
+                1.0 / parameters.rail_mass,
+                1.0 / parameters.sleeper_mass,
+                1.0 / parameters.sleeper_roll_inertia,
+            ],
             distance_at_reference: 0.0,
             distance_reference_time: 0.0,
             inputs: Inputs::default(),
@@ -397,6 +414,7 @@ impl WheelsetTrack {
         self.distance_at_reference = self.distance_rolled(t);
         self.distance_reference_time = t;
         self.speed = speed;
+        self.inverse_speed = 1.0 / speed;
         self.parameters.speed = speed;
         // Everything that depends on the speed follows it: the curve coupling term and the
         // quasi-static loads (load transfer, track-normal component of the centripetal
@@ -624,7 +642,7 @@ impl WheelsetTrack {
         let p = &self.parameters;
         let phi_w = x[PHI_W];
         let s = self.distance_rolled(t);
-        let inv_speed = 1.0 / self.speed;
+        let inv_speed = self.inverse_speed;
         let dt_inputs = t - self.inputs.reference_time;
 
         // Both sides written out (constant indices: no bounds checks, no loop).
@@ -632,22 +650,24 @@ impl WheelsetTrack {
         let l = self.side_terms(0, eps[0], x, inv_speed, dt_inputs);
         let r = self.side_terms(1, eps[1], x, inv_speed, dt_inputs);
         let [wl, wr] = &self.wheels;
-        // The accelerations of `accelerations` (Newton-Euler, docs/model.md section 3).
+        let inv = &self.inverse_inertias;
+        // The accelerations of `accelerations` (Newton-Euler, docs/model.md section 3),
+        // the divisions by masses as products with their inverses.
         let zw_dd = (l.suspension + r.suspension + l.normal + r.normal - self.wheelset_weight)
-            / p.wheelset_mass
+            * inv[Z_W]
             + self.curve_acceleration * phi_w;
         let phiw_dd = (p.suspension_half_distance * (l.suspension - r.suspension)
             + wl.arm * l.normal
             + wr.arm * r.normal
             + wl.radius * l.lateral
             + wr.radius * r.lateral)
-            / p.wheelset_roll_inertia;
-        let zrl_dd = (-l.normal - l.pad) / p.rail_mass;
-        let zrr_dd = (-r.normal - r.pad) / p.rail_mass;
-        let zs_dd = (l.pad + r.pad + l.ballast + r.ballast) / p.sleeper_mass;
+            * inv[PHI_W];
+        let zrl_dd = (-l.normal - l.pad) * inv[Z_RL];
+        let zrr_dd = (-r.normal - r.pad) * inv[Z_RR];
+        let zs_dd = (l.pad + r.pad + l.ballast + r.ballast) * inv[Z_S];
         let phis_dd = (p.rail_seat_half_distance * (l.pad - r.pad)
             + p.ballast_half_distance * (l.ballast - r.ballast))
-            / p.sleeper_roll_inertia;
+            * inv[PHI_S];
         State::from([
             x[DOF + Z_W],
             x[DOF + PHI_W],
