@@ -16,7 +16,8 @@ benches/null_fmu), then measures in this one run and prints a table of:
    settings): the importer's share;
 3. real-time factors in-process: RK4 at 1e-5 s, DOPRI5 at the loosest tolerance in
    1e-3..1e-8 that keeps both peak N within 0.1 % of RK4's;
-4. cost per doStep at 1e-5 s (RK4) and at 1e-3 s vs the null FMU (the importer's floor).
+4. cost per doStep at 1e-5 s (RK4) and at 1e-3 s vs the null FMU (the importer's floor),
+   in FMPy (4a, 4b) and in a compiled master, rust-fmi (4c: examples/importer_floor.rs).
 """
 
 import argparse
@@ -47,6 +48,7 @@ def sh(*cmd, env=None):
 
 def build():
     sh("cargo", "build", "--release", "-q", "--example", "perf_run")
+    sh("cargo", "build", "--release", "-q", "--example", "importer_floor")
     sh("cargo", "fmu")
     env = dict(os.environ, CARGO_TARGET_DIR=str(TARGET))
     sh("cargo", "build", "--release", "-q", "--manifest-path", "benches/null_fmu/Cargo.toml",
@@ -187,6 +189,16 @@ def main():
     per_wr, per_null = wr_wall / wr_n * 1e6, null_wall / null_n * 1e6
     rows.append(("4b. doStep 1 ms: importer floor / WheelRail RK4 doStep (overhead)",
                  f"{per_null:.2f} / {per_wr:.2f} us", per_null / per_wr, "< 0.05"))
+    # The same two FMUs in a compiled master (rust-fmi): the floor without the interpreter.
+    for h in (1e-3, 1e-5):
+        out = subprocess.run([str(TARGET / "release" / "examples" / "importer_floor"),
+                              str(NULL_FMU), str(WHEELRAIL_FMU), f"{h:g}",
+                              "200" if h > 1e-4 else "5000"],
+                             cwd=ROOT, check=True, capture_output=True, text=True).stdout
+        kv = dict(item.split("=", 1) for item in out.split())
+        rows.append((f"4c. doStep {h:g} s, rust-fmi master: importer floor / WheelRail RK4",
+                     f"{float(kv['null_us']):.3f} / {float(kv['wheelrail_us']):.2f} us (wall)",
+                     float(kv["ratio"]), "< 0.05" if h > 1e-4 else ""))
 
     print()
     print("All times are CPU seconds of the measuring process (the machine is shared).")

@@ -6,7 +6,8 @@
 //! The slave steps forward through the scenario from one sample to the next (each sample
 //! is a fresh 1 ms of rolling, so DOPRI5's step-size control is in its normal regime).
 
-use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, criterion_main, Criterion};
+use std::hint::black_box;
 use wheelrail::fmi2::slave::{CoSimSlave, NoLog};
 use wheelrail::variables::WheelRailSlave;
 

@@ -5,7 +5,8 @@
 //!
 //! Run: `cargo bench --bench model` (add `-- --measurement-time 2` for a short run).
 
-use criterion::{black_box, criterion_group, Criterion};
+use criterion::{criterion_group, Criterion};
+use std::hint::black_box;
 use wheelrail::model::system::State;
 use wheelrail::simulation::{IntegratorKind, Simulation, SolverSettings};
 use wheelrail::solver::{dopri5_step, rk4_step, OdeSystem};
@@ -51,7 +52,16 @@ fn benches(c: &mut Criterion) {
     let (sim, x) = default_scenario();
     let t = sim.time();
     let model = &sim.model;
+    // A new time on every call: the model keeps the irregularities of the last distance
+    // (RK4's stages 2-3 and 4-1 share a time), and a fixed time would measure that memo.
+    let mut t_moving = t;
     c.bench_function("rhs evaluation", |b| {
+        b.iter(|| {
+            t_moving += 1e-7;
+            model.rhs(black_box(t_moving), black_box(&x))
+        })
+    });
+    c.bench_function("rhs evaluation, same time (irregularity memo hit)", |b| {
         b.iter(|| model.rhs(black_box(t), black_box(&x)))
     });
     c.bench_function("rk4 step (h = 1e-5 s)", |b| {
