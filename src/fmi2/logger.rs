@@ -60,6 +60,9 @@ pub struct Logger {
     environment: Environment,
     categories: Vec<(&'static str, &'static str)>,
     enabled: Vec<bool>,
+    /// Whether any category is enabled: with logging off (the usual case) every check on
+    /// the hot path (each doStep asks for its categories) is one load, no string compare.
+    any_enabled: bool,
 }
 
 /// An unknown category named in `fmi2SetDebugLogging`.
@@ -87,6 +90,7 @@ impl Logger {
             environment: Environment(environment),
             categories,
             enabled,
+            any_enabled: logging_on,
         }
     }
 
@@ -127,11 +131,15 @@ impl Logger {
                 self.enabled[i] = logging_on;
             }
         }
+        self.any_enabled = self.enabled.iter().any(|&e| e);
         Ok(())
     }
 
     /// Whether debug messages of `category` are switched on. `logAll` on enables all.
     pub fn category_enabled(&self, category: &str) -> bool {
+        if !self.any_enabled {
+            return false;
+        }
         let mut all = false;
         for (i, &(name, _)) in self.categories.iter().enumerate() {
             if name == category && self.enabled[i] {
