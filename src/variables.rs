@@ -1007,9 +1007,27 @@ static TABLE: StaticTable<Row, TABLE_CAPACITY> = StaticTable::new(build_table);
 static VARIABLES: StaticTable<ScalarVariable, TABLE_CAPACITY> =
     StaticTable::new(|| TABLE.iter().map(|r| r.meta).collect());
 
+/// Largest value reference plus one that [`ROW_BY_VR`] covers (the largest today is ~1100).
+const ROW_INDEX_CAPACITY: usize = 2048;
+/// `ROW_BY_VR[vr]` = position of the row with value reference `vr` in [`TABLE`], or
+/// `u16::MAX`: each get/set resolves its row with one load instead of a binary search
+/// (static storage, as the tables: nothing stays behind after `dlclose`).
+static ROW_BY_VR: StaticTable<u16, ROW_INDEX_CAPACITY> = StaticTable::new(|| {
+    let max = TABLE
+        .iter()
+        .map(|r| r.meta.value_reference)
+        .max()
+        .unwrap_or(0);
+    let mut index = vec![u16::MAX; max as usize + 1];
+    for (k, r) in TABLE.iter().enumerate() {
+        index[r.meta.value_reference as usize] = k as u16;
+    }
+    index
+});
+
 #[cfg(test)]
 mod static_table_tests {
-    use super::{TABLE, TABLE_CAPACITY, VARIABLES};
+    use super::{row, ROW_BY_VR, TABLE, TABLE_CAPACITY, VARIABLES};
 
     /// Both tables fit their static storage (else they would spill to a leaked heap block).
     #[test]
@@ -1020,6 +1038,29 @@ mod static_table_tests {
         assert!(TABLE
             .windows(2)
             .all(|w| w[0].meta.value_reference < w[1].meta.value_reference));
+        assert!(
+            ROW_BY_VR.is_inline(),
+            "largest value reference >= {}",
+            ROW_BY_VR.len()
+        );
+    }
+
+    /// The direct row index finds every row, and nothing else, like a search would.
+    #[test]
+    fn row_index_matches_the_table() {
+        for vr in 0..ROW_BY_VR.len() as u32 + 10 {
+            let expected = TABLE.iter().find(|r| r.meta.value_reference == vr);
+            match (row(vr), expected) {
+                (Ok(found), Some(e)) => assert!(std::ptr::eq(found, e), "vr {vr}"),
+                (Err(_), None) => {}
+                (got, e) => panic!(
+                    "vr {vr}: {:?} vs {:?}",
+                    got.map(|r| r.meta.name),
+                    e.map(|r| r.meta.name)
+                ),
+            }
+        }
+        assert!(row(u32::MAX).is_err());
     }
 }
 
@@ -1057,10 +1098,10 @@ pub fn model_info() -> &'static ModelInfo {
 }
 
 fn row(vr: u32) -> Result<&'static Row, AccessError> {
-    TABLE
-        .binary_search_by_key(&vr, |r| r.meta.value_reference)
-        .map(|k| &TABLE[k])
-        .map_err(|_| AccessError::UnknownValueReference(vr))
+    match ROW_BY_VR.get(vr as usize) {
+        Some(&k) if k != u16::MAX => Ok(&TABLE[k as usize]),
+        _ => Err(AccessError::UnknownValueReference(vr)),
+    }
 }
 
 fn wrong_type(r: &Row) -> AccessError {

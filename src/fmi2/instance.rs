@@ -27,6 +27,7 @@ use super::types::{
     fmi2LastSuccessfulTime, fmi2PendingStatus, fmi2Status, fmi2StatusKind, fmi2Terminated,
     fmi2Type, Failure, Success,
 };
+use super::vr_index::ValueReferenceIndex;
 
 /// Highest order accepted by `fmi2SetRealInputDerivatives` (FMI 2.0 declares no maximum
 /// for inputs; a slave that interpolates inputs linearly needs the first derivative).
@@ -139,8 +140,8 @@ pub struct Instance<S: CoSimSlave> {
     logger: Logger,
     info: &'static ModelInfo,
     guid: String,
-    /// (value reference, index into `info.variables`), sorted for binary search.
-    index: Vec<(u32, usize)>,
+    /// Value reference -> index into `info.variables`.
+    index: ValueReferenceIndex,
     state: State,
     resource_dir: Option<PathBuf>,
     experiment: Experiment,
@@ -213,15 +214,8 @@ impl<S: CoSimSlave> Instance<S> {
             Ok(slave) => slave,
             Err(e) => return fail(format!("the model could not be instantiated: {e}")),
         };
-        let mut index: Vec<(u32, usize)> = info
-            .variables
-            .iter()
-            .enumerate()
-            .map(|(i, v)| (v.value_reference, i))
-            .collect();
-        // Stable: for aliases (equal value references) the first in the table wins.
-        index.sort_by_key(|&(vr, _)| vr);
-        index.dedup_by_key(|&mut (vr, _)| vr);
+        // For aliases (equal value references) the first in the table wins.
+        let index = ValueReferenceIndex::new(info.variables.iter().map(|v| v.value_reference));
         logger.info("logEvents", || {
             format!(
                 "fmi2Instantiate: instance {name} of {} (GUID {guid}), resources {:?}",
@@ -348,16 +342,23 @@ impl<S: CoSimSlave> Instance<S> {
 
     fn variable(&self, vr: u32) -> Result<&'static ScalarVariable, CallError> {
         let variables: &'static [ScalarVariable] = self.info.variables;
-        match self.index.binary_search_by_key(&vr, |&(v, _)| v) {
-            Ok(pos) => Ok(&variables[self.index[pos].1]),
-            Err(_) => Err(CallError::error(format!("unknown value reference {vr}"))),
+        match self.index.get(vr) {
+            Some(i) => Ok(&variables[i]),
+            None => Err(CallError::error(format!("unknown value reference {vr}"))),
         }
     }
 
     fn typed(&self, vr: u32, wanted: &'static str) -> Result<&'static ScalarVariable, CallError> {
         let variable = self.variable(vr)?;
         let actual = variable.kind.type_name();
-        if actual != wanted {
+        // Against literals: a length check and one word compare, no memcmp call.
+        let same = match variable.kind {
+            VariableKind::Real { .. } => wanted == "Real",
+            VariableKind::Integer { .. } => wanted == "Integer",
+            VariableKind::Boolean { .. } => wanted == "Boolean",
+            VariableKind::String { .. } => wanted == "String",
+        };
+        if !same {
             return Err(CallError::error(format!(
                 "variable {} (value reference {vr}) is of type {actual}, not {wanted}",
                 variable.name

@@ -18,5 +18,6 @@ pub mod state;
 pub mod static_table;
 pub mod types;
 pub mod uri;
+pub mod vr_index;
 
 pub use logger::all_log_categories;
