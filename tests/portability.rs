@@ -81,7 +81,10 @@ fn needed_parser() {
     let sample = " 0x0000000000000001 (NEEDED)             Shared library: [libm.so.6]\n \
                   0x000000000000000e (SONAME)             Library soname: [x.so]\n \
                   0x0000000000000001 (NEEDED)             Shared library: [ld-linux-x86-64.so.2]";
-    assert_eq!(needed_libraries(sample), ["libm.so.6", "ld-linux-x86-64.so.2"]);
+    assert_eq!(
+        needed_libraries(sample),
+        ["libm.so.6", "ld-linux-x86-64.so.2"]
+    );
 }
 
 fn required() -> bool {
@@ -136,7 +139,12 @@ fn check_fmu(fmu: &Path) -> Result<Option<String>, String> {
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|x| x == "so"))
         .collect();
-    assert_eq!(libs.len(), 1, "{}: binaries/linux64 holds {libs:?}", fmu.display());
+    assert_eq!(
+        libs.len(),
+        1,
+        "{}: binaries/linux64 holds {libs:?}",
+        fmu.display()
+    );
     let so = &libs[0];
     let versions = glibc_versions(&tool("objdump", &["-T"], so)?);
     let needed = needed_libraries(&tool("readelf", &["-d"], so)?);
@@ -157,7 +165,11 @@ fn check_fmu(fmu: &Path) -> Result<Option<String>, String> {
         fmu.display(),
         max.0,
         max.1,
-        if zig_built { "zig (cargo-zigbuild)" } else { "the host toolchain" }
+        if zig_built {
+            "zig (cargo-zigbuild)"
+        } else {
+            "the host toolchain"
+        }
     );
     if !zig_built && !required() && (max > BASELINE || !foreign.is_empty()) {
         return Ok(Some(format!(
@@ -176,7 +188,11 @@ fn check_fmu(fmu: &Path) -> Result<Option<String>, String> {
         max.1,
         BASELINE.0,
         BASELINE.1,
-        if zig_built { "zig" } else { "the host toolchain" }
+        if zig_built {
+            "zig"
+        } else {
+            "the host toolchain"
+        }
     );
     assert!(
         foreign.is_empty(),
