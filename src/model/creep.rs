@@ -241,6 +241,25 @@ pub struct CreepForces {
     pub saturated: bool,
 }
 
+/// Shen-Hedrick-Elkins saturation of the linear creep force `(fx, fy)` against the Coulomb
+/// force `coulomb = mu N`: `(F'/F, saturated)` with `F'/F = 1 - u/3 + u^2/27` for
+/// `u = |F| / (mu N) < 3` and `1/u` (full sliding, `saturated`) beyond; `(1, false)` for a
+/// zero force. The one place the law is written (the reference [`CreepLaw::forces`] and the
+/// right-hand side's folded contact both call it).
+#[inline]
+pub fn saturation_scale(fx: f64, fy: f64, coulomb: f64) -> (f64, bool) {
+    let f = fx.hypot(fy);
+    if !(f > 0.0) {
+        return (1.0, false);
+    }
+    let u = f / coulomb;
+    if u < 3.0 {
+        (1.0 - u / 3.0 + u * u / 27.0, false)
+    } else {
+        (1.0 / u, true)
+    }
+}
+
 /// What was wrong with the input of [`CreepLaw::new`].
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -366,19 +385,10 @@ impl CreepLaw {
         };
         let mut saturated = false;
         if let Some(mu) = self.saturation {
-            let f = fx.hypot(fy);
-            if f > 0.0 {
-                // Shen-Hedrick-Elkins: F'/F = 1 - u/3 + u^2/27 (u < 3), 1/u (u >= 3).
-                let u = f / (mu * normal_force);
-                let scale = if u < 3.0 {
-                    1.0 - u / 3.0 + u * u / 27.0
-                } else {
-                    saturated = true;
-                    1.0 / u
-                };
-                fx *= scale;
-                fy *= scale;
-            }
+            let scale;
+            (scale, saturated) = saturation_scale(fx, fy, mu * normal_force);
+            fx *= scale;
+            fy *= scale;
         }
         CreepForces {
             longitudinal: fx,

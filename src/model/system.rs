@@ -12,7 +12,9 @@ use std::sync::Arc;
 
 use nalgebra::SVector;
 
-use super::creep::{kalker_coefficients, CreepForces, CreepLaw, Creepages, TangentialLaw};
+use super::creep::{
+    kalker_coefficients, saturation_scale, CreepForces, CreepLaw, Creepages, TangentialLaw,
+};
 use super::hertz::{hertz_contact, ContactGeometry, HertzContact, HertzError};
 use super::params::{ParameterError, Parameters, WheelParameters};
 use super::profile::{MeasuredProfile, Polygon, ProfileError, WheelFlat, WheelProfile};
@@ -143,18 +145,8 @@ impl ContactConstants {
             None => (normal, lateral),
             Some(mu) => {
                 let longitudinal = -self.longitudinal_per_penetration * nu_x * delta;
-                let f = longitudinal.hypot(lateral);
-                if f > 0.0 {
-                    let u = f / (mu * normal);
-                    let scale = if u < 3.0 {
-                        1.0 - u / 3.0 + u * u / 27.0
-                    } else {
-                        1.0 / u
-                    };
-                    (normal, lateral * scale)
-                } else {
-                    (normal, lateral)
-                }
+                let (scale, _) = saturation_scale(longitudinal, lateral, mu * normal);
+                (normal, lateral * scale)
             }
         }
     }
@@ -457,7 +449,9 @@ impl WheelsetTrack {
         let vz_s = x[DOF + Z_S];
         let vphi_s = x[DOF + PHI_S];
         let s = self.distance_rolled(t);
-        let inv_speed = 1.0 / self.speed;
+        let inv_speed = self.inverse_speed;
+        // Shares the memo with the right-hand side: outputs at the time of its last stage.
+        let irregularities = self.irregularities(s);
         let d_s = p.suspension_half_distance;
         let d_r = p.rail_seat_half_distance;
         let d_b = p.ballast_half_distance;
@@ -471,7 +465,7 @@ impl WheelsetTrack {
             // Contact (seed eq. 1 in displacements, MODEL_NOTES): delta = z_r - z_wheel - eps.
             let wheel_z = z_w + wheel.arm * phi_w;
             let wheel_v = vz_w + wheel.arm * vphi_w;
-            let eps = wheel.profile.radial_deviation(s);
+            let eps = irregularities[i];
             let delta = z_rail - wheel_z - eps;
             // N = K_H delta^(3/2) (seed eq. 1) with the semi-axes a, b = (a1, b1) N^(1/3)
             // (MODEL_NOTES item 7) from the same square root.
@@ -569,7 +563,7 @@ impl WheelsetTrack {
 
     /// `[eps_L, eps_R]` after rolling `s` m ([`WheelProfile::radial_deviation`]), reusing
     /// the last result when `s` is the same (see `irregularity_memo`).
-    #[inline]
+    #[inline(always)]
     pub fn irregularities(&self, s: f64) -> [f64; 2] {
         let (s_memo, eps_memo) = self.irregularity_memo.get();
         // A NaN key (the initial one, or a NaN distance) never matches; -0 matches +0,
