@@ -1,25 +1,34 @@
-//! Accuracy against cost of the integrators on two inputs, in process, at 1 ms communication
-//! steps (docs/performance.md): the FMU's default passage (shipped synthetic profiles,
-//! 50 km/h, 0.5 s) and a 0.3 mm rounded flat on the left wheel at 80 km/h (0.5 s), each with
-//! the default contact formulation and with the seed's (`--seed`).
+//! Accuracy against cost of the integrators, in process, at 1 ms communication steps
+//! (docs/performance.md, "Accuracy against cost").
 //!
-//! Error: the largest |N(t_k) - N_ref(t_k)| over the communication points t_k and both
-//! wheels, relative to the reference's peak N, and the error of the peak N at the
-//! communication points; reference: RK4 at 1e-6 s. Cost: CPU time of the run (this thread),
-//! right-hand-side evaluations per simulated second, and the real-time factor (simulated
-//! time / CPU time).
+//! Cases: the FMU's default passage (shipped synthetic profiles, 50 km/h) and a 0.3 mm
+//! rounded flat on the left wheel at 80 km/h, 0.5 s each; each with two contact inputs
+//! (`contact.irregularity_input` 0, the raw deviation, and 1, the wheel-centre
+//! trajectory, the default). Methods: RK4 at several steps, DOPRI5 at several tolerances.
 //!
-//! Run: `cargo run --release --example accuracy_cost [-- --seed] [--input 0|1|2] [--round]`
-//! (`--input`: contact.irregularity_input; `--round`: without the profile files).
+//! Error: the error of the peak N of each wheel (left, right) at the communication points,
+//! relative to the reference's peak of that wheel, and the largest |N(t_k) - N_ref(t_k)|
+//! over the communication points and both wheels relative to the larger reference peak;
+//! reference: RK4 at 1e-6 s on the same case and input. Cost: CPU time of the run (this
+//! thread, median of three; the model's construction not included), the real-time factor
+//! (simulated time / CPU time), right-hand-side evaluations, accepted and rejected steps.
+//!
+//! Run: `cargo run --release --example accuracy_cost -- [--csv PATH] [--seed] [--round]
+//! [--input 0|1|2] [--profile rk4|dopri5 VALUE]` (`--csv`: also write the table as CSV; `--seed`: the seed's contact
+//! formulation; `--round`: without the profile files; `--input`: only that contact input;
+//! `--profile`: only that setting, the default passage, 400 times, for a profiler).
+//! `scripts/plot_accuracy_cost.py PATH.csv PATH.png` plots the CSV.
 
+use std::fmt::Write as _;
 use std::path::Path;
 
-use wheelrail::model::Parameters;
-use wheelrail::simulation::{IntegratorKind, Simulation, SolverSettings};
+use wheelrail::model::{IrregularityInput, Parameters};
+use wheelrail::simulation::{Integrator, IntegratorKind, Simulation, SolverSettings};
 use wheelrail_fmu::variables::Config;
 
 const T_END: f64 = 0.5;
 const COMMUNICATION_STEP: f64 = 1e-3;
+const REPEATS: usize = 3;
 
 /// CPU time of this thread, s.
 fn cpu_time() -> f64 {
@@ -36,122 +45,205 @@ struct Run {
     normal: Vec<[f64; 2]>,
     cpu: f64,
     rhs: u64,
+    accepted: u64,
+    rejected: u64,
 }
 
-fn run(p: &Parameters, settings: &SolverSettings, resources: &Path) -> Run {
-    let mut sim = Simulation::new(p.clone(), settings, Some(resources), 0.0).expect("builds");
-    let built = cpu_time();
+/// The case built once (profiles read, trajectories built, equilibrium solved).
+fn build(p: &Parameters, resources: &Path) -> Simulation {
+    Simulation::new(p.clone(), &SolverSettings::default(), Some(resources), 0.0).expect("builds")
+}
+
+/// Runs a copy of `start` with the integrator of `settings` (the solver's step cap is
+/// the default in both).
+fn run(start: &Simulation, settings: &SolverSettings) -> Run {
+    let mut sim = start.clone();
+    sim.integrator = Integrator::new(settings).expect("valid settings");
     let n = (T_END / COMMUNICATION_STEP).round() as usize;
     let mut normal = Vec::with_capacity(n);
+    let start = cpu_time();
     for k in 1..=n {
         sim.advance_to(k as f64 * COMMUNICATION_STEP).expect("runs");
         let o = sim.outputs();
         normal.push([o.wheels[0].normal_force, o.wheels[1].normal_force]);
     }
+    let cpu = cpu_time() - start;
+    let (accepted, rejected) = match &sim.integrator {
+        Integrator::Rk4(r) => (r.rhs_evaluations() / 4, 0),
+        Integrator::Dopri5(d) => (d.accepted_steps(), d.rejected_steps()),
+    };
     Run {
         normal,
-        cpu: cpu_time() - built,
+        cpu,
         rhs: sim.rhs_evaluations(),
+        accepted,
+        rejected,
     }
 }
 
-fn peak(n: &[[f64; 2]]) -> f64 {
-    n.iter().flatten().copied().fold(0.0, f64::max)
+/// Peak of each wheel's N over the communication points.
+fn peaks(n: &[[f64; 2]]) -> [f64; 2] {
+    n.iter().fold([0.0, 0.0], |m, v| [m[0].max(v[0]), m[1].max(v[1])])
+}
+
+fn methods() -> Vec<(String, String, f64, SolverSettings)> {
+    let mut m = Vec::new();
+    for h in [1e-5, 2e-5, 5e-5, 1e-4] {
+        let s = SolverSettings {
+            kind: IntegratorKind::Rk4,
+            rk4_step: h,
+            ..SolverSettings::default()
+        };
+        m.push((format!("RK4 h = {h:.0e} s"), "rk4".into(), h, s));
+    }
+    for rtol in [1e-3, 5e-4, 3e-4, 2e-4, 1e-4, 1e-5, 1e-6, 1e-7] {
+        let s = SolverSettings {
+            kind: IntegratorKind::Dopri5,
+            relative_tolerance: rtol,
+            ..SolverSettings::default()
+        };
+        m.push((format!("DOPRI5 rtol = {rtol:.0e}"), "dopri5".into(), rtol, s));
+    }
+    m
 }
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
+    let value = |flag: &str| {
+        args.iter()
+            .position(|a| a == flag)
+            .map(|k| args.get(k + 1).cloned().unwrap_or_else(|| panic!("{flag} needs a value")))
+    };
     let seed = args.iter().any(|a| a == "--seed");
+    let round = args.iter().any(|a| a == "--round");
+    let csv_path = value("--csv");
+    let inputs: Vec<IrregularityInput> = match value("--input") {
+        Some(c) => vec![c
+            .parse()
+            .ok()
+            .and_then(IrregularityInput::from_code)
+            .expect("--input 0|1|2")],
+        None => vec![IrregularityInput::RawDeviation, IrregularityInput::Trajectory],
+    };
     let resources = Path::new(env!("CARGO_MANIFEST_DIR")).join("resources");
-    let mut default = Config::default().effective_parameters();
+    let mut base = Config::default().effective_parameters();
     if seed {
-        default = default.with_seed_contact();
+        base = base.with_seed_contact();
     }
-    // `--input N`: contact.irregularity_input; `--round`: no profiles (round wheels).
-    if let Some(k) = args.iter().position(|a| a == "--input") {
-        let code = args
-            .get(k + 1)
-            .and_then(|c| c.parse().ok())
-            .expect("--input 0|1|2");
-        default.irregularity_input =
-            wheelrail::model::IrregularityInput::from_code(code).expect("--input 0|1|2");
-    }
-    if args.iter().any(|a| a == "--round") {
+    if round {
         for i in 0..2 {
-            default.wheel_mut(i).irregularity.profile_file = None;
+            base.wheel_mut(i).irregularity.profile_file = None;
         }
     }
-    let mut flat = default.clone();
+    let mut flat = base.clone();
     flat.speed = 80.0 / 3.6;
     flat.left.irregularity.flat_depth = 0.3e-3;
-    let cases = [
-        ("default passage, 50 km/h", default),
-        ("0.3 mm flat, 80 km/h", flat),
-    ];
-    let mut methods: Vec<(String, SolverSettings)> = Vec::new();
-    for h in [1e-5, 2e-5, 5e-5, 1e-4] {
-        methods.push((
-            format!("RK4 h = {h:.0e} s"),
-            SolverSettings {
-                kind: IntegratorKind::Rk4,
-                rk4_step: h,
-                ..SolverSettings::default()
+    let cases = [("default passage", base), ("0.3 mm flat 80 km/h", flat)];
+    let methods = methods();
+    // `--profile rk4|dopri5 VALUE`: only that setting on the first case, 400 times (for perf).
+    if let Some(k) = args.iter().position(|a| a == "--profile") {
+        let parameter: f64 = args[k + 2].parse().expect("--profile rk4|dopri5 VALUE");
+        let settings = SolverSettings {
+            kind: if args[k + 1] == "rk4" {
+                IntegratorKind::Rk4
+            } else {
+                IntegratorKind::Dopri5
             },
-        ));
+            rk4_step: parameter,
+            relative_tolerance: parameter,
+            ..SolverSettings::default()
+        };
+        let mut p = cases[0].1.clone();
+        p.irregularity_input = inputs[inputs.len() - 1];
+        let start = build(&p, &resources);
+        for _ in 0..400 {
+            let r = run(&start, &settings);
+            println!("cpu {:.3} ms, rhs {}", 1e3 * r.cpu, r.rhs);
+        }
+        return;
     }
-    for rtol in [1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8] {
-        methods.push((
-            format!("DOPRI5 rtol = {rtol:.0e}"),
-            SolverSettings {
-                kind: IntegratorKind::Dopri5,
-                relative_tolerance: rtol,
-                ..SolverSettings::default()
-            },
-        ));
-    }
+
     println!(
-        "contact formulation: {}; {T_END} s, communication step {COMMUNICATION_STEP} s; defaults {:?}",
+        "contact formulation: {}; {T_END} s, communication step {COMMUNICATION_STEP} s; CPU \
+         time: median of {REPEATS}; defaults {:?}",
         if seed { "seed" } else { "default" },
         SolverSettings::default()
     );
-    for (name, p) in &cases {
-        let reference = run(
-            p,
-            &SolverSettings {
-                kind: IntegratorKind::Rk4,
-                rk4_step: 1e-6,
-                ..SolverSettings::default()
-            },
-            &resources,
-        );
-        let peak_ref = peak(&reference.normal);
-        println!("\n{name}: reference peak N {peak_ref:.1} N (RK4 1e-6 s)");
-        println!("| method | max error / peak N | peak N error | RHS per simulated s | CPU ms per simulated s | real-time factor |");
-        println!("|---|---|---|---|---|---|");
-        for (label, settings) in &methods {
-            // The fastest of three runs (the machine is shared).
-            let mut best: Option<Run> = None;
-            for _ in 0..3 {
-                let r = run(p, settings, &resources);
-                if best.as_ref().map_or(true, |b| r.cpu < b.cpu) {
-                    best = Some(r);
-                }
-            }
-            let r = best.unwrap();
-            let error = r
-                .normal
-                .iter()
-                .zip(&reference.normal)
-                .flat_map(|(a, b)| [(a[0] - b[0]).abs(), (a[1] - b[1]).abs()])
-                .fold(0.0, f64::max)
-                / peak_ref;
-            let peak_error = (peak(&r.normal) / peak_ref - 1.0).abs();
-            println!(
-                "| {label} | {error:.2e} | {peak_error:.2e} | {:.0} | {:.2} | {:.0} |",
-                r.rhs as f64 / T_END,
-                1e3 * r.cpu / T_END,
-                T_END / r.cpu
+    let mut csv = String::from(
+        "case,input,method,parameter,peak_error_left,peak_error_right,max_error,cpu_s,\
+         real_time_factor,rhs_evaluations,accepted_steps,rejected_steps\n",
+    );
+    for (name, case) in &cases {
+        for &input in &inputs {
+            let mut p = case.clone();
+            p.irregularity_input = input;
+            let start = build(&p, &resources);
+            let reference = run(
+                &start,
+                &SolverSettings {
+                    kind: IntegratorKind::Rk4,
+                    rk4_step: 1e-6,
+                    ..SolverSettings::default()
+                },
             );
+            let peak_ref = peaks(&reference.normal);
+            println!(
+                "\n{name}, input {} ({input:?}): reference peaks N_L {:.1} N, N_R {:.1} N \
+                 (RK4 1e-6 s)",
+                input.code(),
+                peak_ref[0],
+                peak_ref[1]
+            );
+            println!(
+                "| method | peak N_L error | peak N_R error | max error / peak N | CPU ms per \
+                 simulated s | real-time factor | RHS per simulated s | steps | rejected |"
+            );
+            println!("|---|---|---|---|---|---|---|---|---|");
+            for (label, method, parameter, settings) in &methods {
+                let mut runs: Vec<Run> = (0..REPEATS).map(|_| run(&start, settings)).collect();
+                runs.sort_by(|a, b| a.cpu.total_cmp(&b.cpu));
+                let r = &runs[REPEATS / 2];
+                let scale = peak_ref[0].max(peak_ref[1]);
+                let max_error = r
+                    .normal
+                    .iter()
+                    .zip(&reference.normal)
+                    .flat_map(|(a, b)| [(a[0] - b[0]).abs(), (a[1] - b[1]).abs()])
+                    .fold(0.0, f64::max)
+                    / scale;
+                let pk = peaks(&r.normal);
+                let pe = [
+                    (pk[0] / peak_ref[0] - 1.0).abs(),
+                    (pk[1] / peak_ref[1] - 1.0).abs(),
+                ];
+                let rtf = T_END / r.cpu;
+                println!(
+                    "| {label} | {:.2e} | {:.2e} | {max_error:.2e} | {:.2} | {rtf:.0} | {:.0} | \
+                     {} | {} |",
+                    pe[0],
+                    pe[1],
+                    1e3 * r.cpu / T_END,
+                    r.rhs as f64 / T_END,
+                    r.accepted,
+                    r.rejected
+                );
+                writeln!(
+                    csv,
+                    "{name},{},{method},{parameter:e},{:e},{:e},{max_error:e},{:e},{rtf:.1},{},{},{}",
+                    input.code(),
+                    pe[0],
+                    pe[1],
+                    r.cpu,
+                    r.rhs,
+                    r.accepted,
+                    r.rejected
+                )
+                .unwrap();
+            }
         }
+    }
+    if let Some(path) = csv_path {
+        std::fs::write(&path, csv).unwrap_or_else(|e| panic!("writing {path}: {e}"));
+        println!("\nCSV written to {path}");
     }
 }
