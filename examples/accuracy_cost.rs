@@ -14,9 +14,12 @@
 //! (simulated time / CPU time), right-hand-side evaluations, accepted and rejected steps.
 //!
 //! Run: `cargo run --release --example accuracy_cost -- [--csv PATH] [--seed] [--round]
-//! [--input 0|1|2] [--profile rk4|dopri5 VALUE]` (`--csv`: also write the table as CSV; `--seed`: the seed's contact
-//! formulation; `--round`: without the profile files; `--input`: only that contact input;
-//! `--profile`: only that setting, the default passage, 400 times, for a profiler).
+//! [--input 0|1|2] [--atol A] [--nodes N] [--profile rk4|dopri5 VALUE]`
+//! (`--csv`: also write the table as CSV; `--seed`: the seed's contact formulation;
+//! `--round`: without the profile files; `--input`: only that contact input; `--atol`:
+//! DOPRI5's absolute tolerance, default 1e-10; `--nodes`: nodes per revolution of the
+//! stored trajectories, default 4096; `--profile`: only that setting, the default passage,
+//! 400 times, for a profiler).
 //! `scripts/plot_accuracy_cost.py PATH.csv PATH.png` plots the CSV.
 
 use std::fmt::Write as _;
@@ -83,12 +86,13 @@ fn run(start: &Simulation, settings: &SolverSettings) -> Run {
 
 /// Peak of each wheel's N over the communication points.
 fn peaks(n: &[[f64; 2]]) -> [f64; 2] {
-    n.iter().fold([0.0, 0.0], |m, v| [m[0].max(v[0]), m[1].max(v[1])])
+    n.iter()
+        .fold([0.0, 0.0], |m, v| [m[0].max(v[0]), m[1].max(v[1])])
 }
 
-fn methods() -> Vec<(String, String, f64, SolverSettings)> {
+fn methods(absolute_tolerance: f64) -> Vec<(String, String, f64, SolverSettings)> {
     let mut m = Vec::new();
-    for h in [1e-5, 2e-5, 5e-5, 1e-4] {
+    for h in [1e-5, 2e-5, 5e-5, 7e-5, 1e-4] {
         let s = SolverSettings {
             kind: IntegratorKind::Rk4,
             rk4_step: h,
@@ -100,9 +104,15 @@ fn methods() -> Vec<(String, String, f64, SolverSettings)> {
         let s = SolverSettings {
             kind: IntegratorKind::Dopri5,
             relative_tolerance: rtol,
+            absolute_tolerance,
             ..SolverSettings::default()
         };
-        m.push((format!("DOPRI5 rtol = {rtol:.0e}"), "dopri5".into(), rtol, s));
+        m.push((
+            format!("DOPRI5 rtol = {rtol:.0e}"),
+            "dopri5".into(),
+            rtol,
+            s,
+        ));
     }
     m
 }
@@ -110,9 +120,11 @@ fn methods() -> Vec<(String, String, f64, SolverSettings)> {
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let value = |flag: &str| {
-        args.iter()
-            .position(|a| a == flag)
-            .map(|k| args.get(k + 1).cloned().unwrap_or_else(|| panic!("{flag} needs a value")))
+        args.iter().position(|a| a == flag).map(|k| {
+            args.get(k + 1)
+                .cloned()
+                .unwrap_or_else(|| panic!("{flag} needs a value"))
+        })
     };
     let seed = args.iter().any(|a| a == "--seed");
     let round = args.iter().any(|a| a == "--round");
@@ -123,12 +135,18 @@ fn main() {
             .ok()
             .and_then(IrregularityInput::from_code)
             .expect("--input 0|1|2")],
-        None => vec![IrregularityInput::RawDeviation, IrregularityInput::Trajectory],
+        None => vec![
+            IrregularityInput::RawDeviation,
+            IrregularityInput::Trajectory,
+        ],
     };
     let resources = Path::new(env!("CARGO_MANIFEST_DIR")).join("resources");
     let mut base = Config::default().effective_parameters();
     if seed {
         base = base.with_seed_contact();
+    }
+    if let Some(n) = value("--nodes") {
+        base.trajectory.nodes = n.parse().expect("--nodes: a count");
     }
     if round {
         for i in 0..2 {
@@ -139,11 +157,16 @@ fn main() {
     flat.speed = 80.0 / 3.6;
     flat.left.irregularity.flat_depth = 0.3e-3;
     let cases = [("default passage", base), ("0.3 mm flat 80 km/h", flat)];
-    let methods = methods();
+    let absolute_tolerance = value("--atol")
+        .map_or(SolverSettings::default().absolute_tolerance, |v| {
+            v.parse().expect("--atol: a number")
+        });
+    let methods = methods(absolute_tolerance);
     // `--profile rk4|dopri5 VALUE`: only that setting on the first case, 400 times (for perf).
     if let Some(k) = args.iter().position(|a| a == "--profile") {
         let parameter: f64 = args[k + 2].parse().expect("--profile rk4|dopri5 VALUE");
         let settings = SolverSettings {
+            absolute_tolerance,
             kind: if args[k + 1] == "rk4" {
                 IntegratorKind::Rk4
             } else {
