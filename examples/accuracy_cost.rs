@@ -14,11 +14,13 @@
 //! (simulated time / CPU time), right-hand-side evaluations, accepted and rejected steps.
 //!
 //! Run: `cargo run --release --example accuracy_cost -- [--csv PATH] [--seed] [--round]
-//! [--input 0|1|2] [--atol A] [--nodes N] [--profile rk4|dopri5 VALUE]`
+//! [--input 0|1|2] [--atol A] [--nodes N] [--communication-step S]
+//! [--profile rk4|dopri5 VALUE]`
 //! (`--csv`: also write the table as CSV; `--seed`: the seed's contact formulation;
 //! `--round`: without the profile files; `--input`: only that contact input; `--atol`:
 //! DOPRI5's absolute tolerance, default 1e-10; `--nodes`: nodes per revolution of the
-//! stored trajectories, default 4096; `--profile`: only that setting, the default passage,
+//! stored trajectories, default 4096; `--communication-step`: default 1e-3 s, must divide
+//! 0.5 s (the errors are then taken at those points); `--profile`: only that setting, the default passage,
 //! 400 times, for a profiler).
 //! `scripts/plot_accuracy_cost.py PATH.csv PATH.png` plots the CSV.
 
@@ -30,6 +32,7 @@ use wheelrail::simulation::{Integrator, IntegratorKind, Simulation, SolverSettin
 use wheelrail_fmu::variables::Config;
 
 const T_END: f64 = 0.5;
+/// Default communication step, s (`--communication-step` changes it).
 const COMMUNICATION_STEP: f64 = 1e-3;
 const REPEATS: usize = 3;
 
@@ -59,14 +62,14 @@ fn build(p: &Parameters, resources: &Path) -> Simulation {
 
 /// Runs a copy of `start` with the integrator of `settings` (the solver's step cap is
 /// the default in both).
-fn run(start: &Simulation, settings: &SolverSettings) -> Run {
+fn run(start: &Simulation, settings: &SolverSettings, step: f64) -> Run {
     let mut sim = start.clone();
     sim.integrator = Integrator::new(settings).expect("valid settings");
-    let n = (T_END / COMMUNICATION_STEP).round() as usize;
+    let n = (T_END / step).round() as usize;
     let mut normal = Vec::with_capacity(n);
     let start = cpu_time();
     for k in 1..=n {
-        sim.advance_to(k as f64 * COMMUNICATION_STEP).expect("runs");
+        sim.advance_to(k as f64 * step).expect("runs");
         let o = sim.outputs();
         normal.push([o.wheels[0].normal_force, o.wheels[1].normal_force]);
     }
@@ -129,6 +132,13 @@ fn main() {
     let seed = args.iter().any(|a| a == "--seed");
     let round = args.iter().any(|a| a == "--round");
     let csv_path = value("--csv");
+    let step: f64 = value("--communication-step").map_or(COMMUNICATION_STEP, |v| {
+        v.parse().expect("--communication-step: a number")
+    });
+    assert!(
+        step > 0.0 && ((T_END / step).round() * step - T_END).abs() < 1e-9,
+        "--communication-step must divide {T_END} s"
+    );
     let inputs: Vec<IrregularityInput> = match value("--input") {
         Some(c) => vec![c
             .parse()
@@ -180,20 +190,20 @@ fn main() {
         p.irregularity_input = inputs[inputs.len() - 1];
         let start = build(&p, &resources);
         for _ in 0..400 {
-            let r = run(&start, &settings);
+            let r = run(&start, &settings, step);
             println!("cpu {:.3} ms, rhs {}", 1e3 * r.cpu, r.rhs);
         }
         return;
     }
 
     println!(
-        "contact formulation: {}; {T_END} s, communication step {COMMUNICATION_STEP} s; CPU \
+        "contact formulation: {}; {T_END} s, communication step {step} s; CPU \
          time: median of {REPEATS}; defaults {:?}",
         if seed { "seed" } else { "default" },
         SolverSettings::default()
     );
     let mut csv = String::from(
-        "case,input,method,parameter,peak_error_left,peak_error_right,max_error,cpu_s,\
+        "case,input,method,parameter,simulated_s,peak_error_left,peak_error_right,max_error,cpu_s,\
          real_time_factor,rhs_evaluations,accepted_steps,rejected_steps\n",
     );
     for (name, case) in &cases {
@@ -208,6 +218,7 @@ fn main() {
                     rk4_step: 1e-6,
                     ..SolverSettings::default()
                 },
+                step,
             );
             let peak_ref = peaks(&reference.normal);
             println!(
@@ -223,7 +234,8 @@ fn main() {
             );
             println!("|---|---|---|---|---|---|---|---|---|");
             for (label, method, parameter, settings) in &methods {
-                let mut runs: Vec<Run> = (0..REPEATS).map(|_| run(&start, settings)).collect();
+                let mut runs: Vec<Run> =
+                    (0..REPEATS).map(|_| run(&start, settings, step)).collect();
                 runs.sort_by(|a, b| a.cpu.total_cmp(&b.cpu));
                 let r = &runs[REPEATS / 2];
                 let scale = peak_ref[0].max(peak_ref[1]);
@@ -252,7 +264,7 @@ fn main() {
                 );
                 writeln!(
                     csv,
-                    "{name},{},{method},{parameter:e},{:e},{:e},{max_error:e},{:e},{rtf:.1},{},{},{}",
+                    "{name},{},{method},{parameter:e},{T_END},{:e},{:e},{max_error:e},{:e},{rtf:.1},{},{},{}",
                     input.code(),
                     pe[0],
                     pe[1],

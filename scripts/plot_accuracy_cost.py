@@ -30,15 +30,13 @@ def main():
     src, out = sys.argv[1], sys.argv[2]
     series = defaultdict(list)
     cases = []
-    span = None
     with open(src, newline="") as f:
         for row in csv.DictReader(f):
             case = row["case"]
             if case not in cases:
                 cases.append(case)
             cpu = float(row["cpu_s"])
-            rtf = float(row["real_time_factor"])
-            span = cpu * rtf  # simulated span, s
+            span = float(row["simulated_s"])
             error = max(float(row["peak_error_left"]), float(row["peak_error_right"]))
             series[(case, row["input"], row["method"])].append(
                 (1e3 * cpu / span, max(error, FLOOR), row["parameter"])
