@@ -7,7 +7,7 @@ time (the machine may be shared); every figure is the median of --repeat runs (d
 
 For each setting:
 - simulate_fmu: `fmpy.simulate_fmu(..., output_interval=1e-3)` recording the two normal
-  forces, over --span s (default 1 s) and over one communication step; the difference
+  forces, over --span s (default 5 s) and over one communication step; the difference
   divided by the span is the cost of stepping (the set-up: unzip, instantiation, the
   model's initialization, is in the one-step run), and span / that cost is the real-time
   factor through FMPy.
@@ -18,7 +18,7 @@ The trivial FMU is fmi2-export's bouncing ball (`cargo fmu --example bouncing_ba
 doStep of 1 ms is a few explicit Euler steps, so its CPU time per step is FMPy's floor.
 
 Usage: .venv/bin/python scripts/fmpy_timing.py [--fmu target/fmu/WheelRail.fmu]
-       [--ball target/fmu/BouncingBall.fmu] [--span 1.0] [--repeat 3]
+       [--ball target/fmu/BouncingBall.fmu] [--span 5.0] [--repeat 3]
 """
 
 import argparse
@@ -73,13 +73,15 @@ def loop(unzipdir, md, span, start_values, outputs):
     )
     slave.instantiate()
     slave.setupExperiment(startTime=0.0)
-    slave.enterInitializationMode()
+    # Parameters set before fmi2EnterInitializationMode, as simulate_fmu does (FMI 2.0:
+    # variables with initial = "exact" may be set in the Instantiated state).
     for name, value in start_values.items():
         v = vrs[name]
         if v.type == "Integer":
             slave.setInteger([v.valueReference], [int(value)])
         else:
             slave.setReal([v.valueReference], [float(value)])
+    slave.enterInitializationMode()
     slave.exitInitializationMode()
     refs = [vrs[n].valueReference for n in outputs]
     n = round(span / STEP)
@@ -96,14 +98,21 @@ def loop(unzipdir, md, span, start_values, outputs):
 def measure(fmu, name, start_values, outputs, span, repeat, unzipdir, md):
     full = median_cpu(lambda: simulate(fmu, span, start_values, outputs), repeat)
     setup = median_cpu(lambda: simulate(fmu, STEP, start_values, outputs), repeat)
-    stepping = max(full - setup, 1e-12)
+    stepping = full - setup
     looped = statistics.median(
         loop(unzipdir, md, span, start_values, outputs) for _ in range(repeat)
     )
     steps = round(span / STEP)
+    # The difference is meaningful only when the stepping outweighs the set-up's jitter
+    # (the default span of 5 s does on a shared machine; 0.2 s may not).
+    sim = (
+        f"{1e6 * stepping / steps:.1f} | {span / stepping:.0f}"
+        if stepping > 0.2 * setup
+        else "- (span too short) | -"
+    )
     print(
-        f"| {name} | {1e6 * stepping / steps:.1f} | {span / stepping:.0f} | "
-        f"{1e6 * looped / steps:.1f} | {span / looped:.0f} | {setup:.3f} |"
+        f"| {name} | {sim} | {1e6 * looped / steps:.1f} | {span / looped:.0f} | "
+        f"{setup:.3f} |"
     )
 
 
@@ -111,7 +120,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--fmu", default="target/fmu/WheelRail.fmu")
     ap.add_argument("--ball", default="target/fmu/BouncingBall.fmu")
-    ap.add_argument("--span", type=float, default=1.0)
+    ap.add_argument("--span", type=float, default=5.0)
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
 
