@@ -1,6 +1,6 @@
 //! `cargo fmu --vehicle` and `cargo fmu --example NAME`: build another FMU's cdylib and
 //! package it with the same packager as WheelRail.fmu: Vehicle.fmu
-//! (`crates/vehicle-fmu/cdylib`, Co-Simulation) and the examples of `fmi2-export`
+//! (`crates/vehicle-fmu/cdylib`, Model Exchange and Co-Simulation) and the examples of `fmi2-export`
 //! (`--example bouncing_ball`: `crates/fmi2-export/examples/bouncing_ball`,
 //! `target/fmu/BouncingBall.fmu` with Model Exchange and Co-Simulation).
 
@@ -30,7 +30,7 @@ pub fn vehicle() -> Packaged {
         library: "vehicle_cdylib",
         directory: "crates/vehicle-fmu/cdylib",
         info: vehicle_fmu::model_info(),
-        model_exchange: None,
+        model_exchange: Some(&vehicle_fmu::MODEL_EXCHANGE),
     }
 }
 

@@ -5,15 +5,36 @@
 //!
 //! One declaration per variable in [`declare`] (see `fmi2_export::table`); the
 //! start values are read from [`VehicleSlave::instantiate`], the serialized state is the
-//! settable rows plus the internal fields declared at the end (time, the six positions
-//! and velocities, the primary forces' values and slopes, the input time, the
-//! initialization flag).
+//! settable rows (the parameters, the inputs, the time and the six continuous states) plus
+//! the internal fields declared at the end (the primary forces' values and slopes, the
+//! input time, the initialization flag). The rows `time`, `state.*` and `der(state.*)` are
+//! all Model Exchange needs from the table (`model_exchange.rs`, docs/model_exchange.md).
 
 use std::path::PathBuf;
 
+use fmi2_export::model_exchange::continuous_states;
 use fmi2_export::slave::*;
 use wheelrail::coupled::{VehicleDynamics, VehicleParameters, VehicleState, PHI_B, Z_B, Z_C};
 use wheelrail::solver::Rk4;
+
+use crate::model_exchange::{FIRST_DERIVATIVE, FIRST_STATE};
+
+/// Value references the Model Exchange declaration names (`model_exchange.rs`).
+pub(crate) mod vr {
+    pub const F_LEFT: u32 = 500;
+    pub const F_RIGHT: u32 = 501;
+    pub const BOGIE_LEFT_Z: u32 = 1000;
+    pub const BOGIE_RIGHT_Z: u32 = 1001;
+    pub const BOGIE_LEFT_V: u32 = 1002;
+    pub const BOGIE_RIGHT_V: u32 = 1003;
+    pub const BOGIE_Z: u32 = 1010;
+    pub const BOGIE_PHI: u32 = 1011;
+    pub const COACH_Z: u32 = 1012;
+    pub const SECONDARY_LEFT_F: u32 = 1020;
+    pub const SECONDARY_RIGHT_F: u32 = 1021;
+    pub const STATIC_LEFT_F: u32 = 1030;
+    pub const STATIC_RIGHT_F: u32 = 1031;
+}
 
 const MANCHESTER: &str =
     "Iwnicki, Manchester benchmarks for rail vehicle simulation, VSD 30 (1998)";
@@ -27,7 +48,8 @@ static TABLE: Table<VehicleSlave> = Table::new(
         version: env!("CARGO_PKG_VERSION"),
         generation_tool: concat!("wheelrail vehicle ", env!("CARGO_PKG_VERSION"), " (Rust)"),
         variables: &[],
-        units: wheelrail_fmu::units::VEHICLE_UNITS,
+        // Derived from the rows' unit names (kg, m, s, rad exponents).
+        units: &[],
         log_categories: &[],
         default_experiment: DefaultExperiment {
             start_time: 0.0,
@@ -78,8 +100,47 @@ macro_rules! state {
     };
 }
 
+/// The rows of state `x[$k]` (`state.<name>`, a continuous local: the vehicle at rest at
+/// `fmi2ExitInitializationMode`) and of its derivative `der(state.<name>)`.
+macro_rules! state_rows {
+    ($t:ident, $k:literal, $name:literal, $what:literal, $unit:literal, $rate_unit:literal) => {
+        $t.real(
+            FIRST_STATE + $k,
+            concat!("state.", $name),
+            concat!(
+                $what,
+                ": the continuous state x[",
+                stringify!($k),
+                "] (Model Exchange, docs/model_exchange.md)."
+            ),
+        )
+        .unit($unit)
+        .source("docs/coupling.md")
+        .get(|s| s.state[$k])
+        .set(|s, v| {
+            s.state[$k] = v;
+            Ok(())
+        });
+        $t.real(
+            FIRST_DERIVATIVE + $k,
+            concat!("der(state.", $name, ")"),
+            concat!(
+                "Time derivative of state.",
+                $name,
+                " under the primary forces as set."
+            ),
+        )
+        .unit($rate_unit)
+        .derivative_of(FIRST_STATE + $k)
+        .source("docs/coupling.md")
+        .get(|s| s.state_rate()[$k]);
+    };
+}
+
 #[rustfmt::skip]
 fn declare(t: &mut Rows<VehicleSlave>) {
+    t.real(0, "time", "Simulation time.").independent().unit("s")
+        .get(|s| s.time).set(|s, v| { s.time = v; Ok(()) });
     t.real(1, "coach.mass", "Car body share m_c carried by this wheelset (a quarter of 32 000 kg).")
         .parameter().unit("kg").range(10.0, 100000.0).source(MANCHESTER)
         .access(parameter!(parameters.coach_mass));
@@ -115,46 +176,48 @@ fn declare(t: &mut Rows<VehicleSlave>) {
         .parameter().unit("m").range(-1.0, 1.0).source("set by the master's initialization (docs/coupling.md)")
         .access(parameter!(init_z[1]));
 
-    t.real(500, "suspension.left.F", "Force of the left primary suspension on the bogie frame, upward (WheelRail's suspension.left.F).")
+    t.real(vr::F_LEFT, "suspension.left.F", "Force of the left primary suspension on the bogie frame, upward (WheelRail's suspension.left.F).")
         .input().unit("N").range(-10000000.0, 10000000.0).source("coupling interface")
         .get(|s| s.forces_now()[0]).set(|s, v| s.set_force(0, v))
         .input_rate(|s, d| s.set_force_slope(0, d));
-    t.real(501, "suspension.right.F", "Force of the right primary suspension on the bogie frame, upward.")
+    t.real(vr::F_RIGHT, "suspension.right.F", "Force of the right primary suspension on the bogie frame, upward.")
         .input().unit("N").range(-10000000.0, 10000000.0).source("coupling interface")
         .get(|s| s.forces_now()[1]).set(|s, v| s.set_force(1, v))
         .input_rate(|s, d| s.set_force_slope(1, d));
 
     // Every output is an affine function of the state (no feed-through from the inputs).
-    t.real(1000, "bogie.left.z", "Left primary suspension's upper end z_b + d_s phi_b (to WheelRail's bogie.left.z).")
+    t.real(vr::BOGIE_LEFT_Z, "bogie.left.z", "Left primary suspension's upper end z_b + d_s phi_b (to WheelRail's bogie.left.z).")
         .output().unit("m").get_rate(affine!(upper_ends, 0));
-    t.real(1001, "bogie.right.z", "Right upper end z_b - d_s phi_b.")
+    t.real(vr::BOGIE_RIGHT_Z, "bogie.right.z", "Right upper end z_b - d_s phi_b.")
         .output().unit("m").get_rate(affine!(upper_ends, 1));
-    t.real(1002, "bogie.left.v", "Velocity of the left upper end (to WheelRail's bogie.left.v).")
+    t.real(vr::BOGIE_LEFT_V, "bogie.left.v", "Velocity of the left upper end (to WheelRail's bogie.left.v).")
         .output().unit("m/s").get_rate(affine!(upper_end_velocities, 0));
-    t.real(1003, "bogie.right.v", "Velocity of the right upper end.")
+    t.real(vr::BOGIE_RIGHT_V, "bogie.right.v", "Velocity of the right upper end.")
         .output().unit("m/s").get_rate(affine!(upper_end_velocities, 1));
-    t.real(1010, "bogie.z", "Bogie frame bounce z_b.")
+    t.real(vr::BOGIE_Z, "bogie.z", "Bogie frame bounce z_b.")
         .output().unit("m").get_rate(state!(Z_B));
-    t.real(1011, "bogie.phi", "Bogie frame roll phi_b, left side up positive.")
+    t.real(vr::BOGIE_PHI, "bogie.phi", "Bogie frame roll phi_b, left side up positive.")
         .output().unit("rad").get_rate(state!(PHI_B));
-    t.real(1012, "coach.z", "Car body bounce z_c.")
+    t.real(vr::COACH_Z, "coach.z", "Car body bounce z_c.")
         .output().unit("m").get_rate(state!(Z_C));
-    t.real(1020, "secondary.left.F", "Left secondary force on the car body, upward.")
+    t.real(vr::SECONDARY_LEFT_F, "secondary.left.F", "Left secondary force on the car body, upward.")
         .output().unit("N").get_rate(affine!(secondary_forces, 0));
-    t.real(1021, "secondary.right.F", "Right secondary force on the car body, upward.")
+    t.real(vr::SECONDARY_RIGHT_F, "secondary.right.F", "Right secondary force on the car body, upward.")
         .output().unit("N").get_rate(affine!(secondary_forces, 1));
-    t.real(1030, "static.left.F", "Left primary force that holds the vehicle at rest in its current position (initialization target).")
+    t.real(vr::STATIC_LEFT_F, "static.left.F", "Left primary force that holds the vehicle at rest in its current position (initialization target).")
         .output().unit("N").get_rate(affine!(static_primary_forces, 0));
-    t.real(1031, "static.right.F", "Right primary force that holds the vehicle at rest in its current position.")
+    t.real(vr::STATIC_RIGHT_F, "static.right.F", "Right primary force that holds the vehicle at rest in its current position.")
         .output().unit("N").get_rate(affine!(static_primary_forces, 1));
 
-    t.internal_real("time", |s| s.time, |s, v| s.time = v);
-    t.internal_real("state.z_b", |s| s.state[0], |s, v| s.state[0] = v);
-    t.internal_real("state.phi_b", |s| s.state[1], |s, v| s.state[1] = v);
-    t.internal_real("state.z_c", |s| s.state[2], |s, v| s.state[2] = v);
-    t.internal_real("state.v_b", |s| s.state[3], |s, v| s.state[3] = v);
-    t.internal_real("state.omega_b", |s| s.state[4], |s, v| s.state[4] = v);
-    t.internal_real("state.v_c", |s| s.state[5], |s, v| s.state[5] = v);
+    // The continuous state vector [z_b, phi_b, z_c, v_b, omega_b, v_c] of
+    // wheelrail::coupled::VehicleDynamics, in its order, and its derivative.
+    state_rows!(t, 0, "bogie.z", "Bogie frame bounce z_b", "m", "m/s");
+    state_rows!(t, 1, "bogie.phi", "Bogie frame roll phi_b", "rad", "rad/s");
+    state_rows!(t, 2, "coach.z", "Car body bounce z_c", "m", "m/s");
+    state_rows!(t, 3, "bogie.v", "Bogie frame bounce velocity", "m/s", "m/s2");
+    state_rows!(t, 4, "bogie.omega", "Bogie frame roll rate", "rad/s", "rad/s2");
+    state_rows!(t, 5, "coach.v", "Car body bounce velocity", "m/s", "m/s2");
+
     t.internal_real("force.left", |s| s.force[0], |s, v| s.force[0] = v);
     t.internal_real("force.right", |s| s.force[1], |s, v| s.force[1] = v);
     t.internal_real("force_slope.left", |s| s.force_slope[0], |s, v| s.force_slope[0] = v);
@@ -247,6 +310,11 @@ impl VehicleSlave {
         [at_rate[0] - at_zero[0], at_rate[1] - at_zero[1]]
     }
 
+    /// The vehicle's parameters.
+    pub fn parameters(&self) -> &VehicleParameters {
+        &self.parameters
+    }
+
     /// The state `[z_b, phi_b, z_c, v_b, omega_b, v_c]` at the current time.
     pub fn state(&self) -> &VehicleState {
         &self.state
@@ -300,10 +368,6 @@ impl CoSimSlave for VehicleSlave {
         Ok(())
     }
 
-    fn time(&self) -> f64 {
-        self.time
-    }
-
     fn do_step(&mut self, target_time: f64, _log: &mut dyn Log) -> Result<(), StepFailure> {
         let dynamics = self.dynamics();
         let system = Driven {
@@ -327,28 +391,46 @@ impl CoSimSlave for VehicleSlave {
         })
     }
 
+    /// `J dv` for outputs, states and state derivatives (unknowns) on inputs and states
+    /// (knowns; FMI 2.0 sections 2.1.9 and 3.2.2). Every Real row of the vehicle is an
+    /// affine function `g = A (x, u) + c` of the state and the primary forces, so `J dv =
+    /// g(dv) - g(0)` exactly (up to rounding): each unknown's getter on a copy of the
+    /// instance with the state and the forces set to the seed, minus the same at zero (the
+    /// term `c`, gravity and weight).
     fn directional_derivative(
         &mut self,
         unknowns: &[u32],
         knowns: &[u32],
-        _dv_known: &[f64],
+        dv_known: &[f64],
         dv_unknown: &mut [f64],
     ) -> Result<(), SlaveError> {
-        // No output depends on an input directly (no feed-through): the outputs are
-        // functions of the state only, so J = 0.
-        for &k in knowns {
-            let v = TABLE.row(k).map_err(|e| SlaveError::new(e.to_string()))?;
-            if v.meta.causality != Causality::Input {
+        let row = |vr: u32| TABLE.row(vr).map_err(|e| SlaveError::new(e.to_string()));
+        let mut origin = self.clone();
+        origin.state = VehicleState::zeros();
+        origin.force = [0.0; 2];
+        origin.force_slope = [0.0; 2];
+        origin.input_time = origin.time;
+        let mut seed = origin.clone();
+        for (&k, &dv) in knowns.iter().zip(dv_known) {
+            let r = row(k)?;
+            let is_state = continuous_states(model_info()).any(|cs| cs.state == k);
+            let known = is_state || r.meta.causality == Causality::Input;
+            let (Some(get), Some(set), true) = (r.real_getter(), r.real_setter(), known) else {
                 return Err(SlaveError::new(format!(
-                    "known {} is not an input",
-                    v.meta.name
+                    "known {} (value reference {k}) is neither an input nor a continuous state",
+                    r.meta.name
                 )));
-            }
+            };
+            let value = get(&seed) + dv;
+            set(&mut seed, value).map_err(SlaveError::new)?;
         }
-        for &u in unknowns {
-            TABLE.row(u).map_err(|e| SlaveError::new(e.to_string()))?;
+        for (d, &u) in dv_unknown.iter_mut().zip(unknowns) {
+            let r = row(u)?;
+            let get = r
+                .real_getter()
+                .ok_or_else(|| SlaveError::new(format!("unknown {} is not a Real", r.meta.name)))?;
+            *d = get(&seed) - get(&origin);
         }
-        dv_unknown.iter_mut().for_each(|d| *d = 0.0);
         Ok(())
     }
 }
@@ -391,7 +473,13 @@ mod tests {
 
     #[test]
     fn description_is_valid() {
-        fmi2_export::description::try_model_description_xml(model_info()).expect("valid");
+        let me = &crate::MODEL_EXCHANGE;
+        fmi2_export::description::try_model_description_xml_with(model_info(), Some(me))
+            .expect("valid");
+        assert_eq!(
+            fmi2_export::description::model_exchange_problems(model_info(), me),
+            Vec::<String>::new()
+        );
         assert!(TABLE.is_inline());
     }
 
