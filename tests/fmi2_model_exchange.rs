@@ -32,7 +32,7 @@ use fmi_schema::fmi2 as schema;
 use quick_xml::events::Event;
 
 mod hardening_support;
-use hardening_support::{callbacks, resources_uri, Recorder};
+use hardening_support::{callbacks, resources_uri, rk4_step, Recorder};
 use wheelrail_fmu::WheelRailSlave;
 
 use fmi2Status::*;
@@ -1913,17 +1913,7 @@ fn wheelrail_model_exchange_with_rk4_reproduces_co_simulation() {
     let mut worst: f64 = 0.0;
     for k in 0..steps {
         for j in 0..substeps {
-            let t = k as f64 * h + j as f64 * dt;
-            let step = |x: &[f64], d: &[f64], c: f64| -> Vec<f64> {
-                x.iter().zip(d).map(|(x, d)| x + c * d).collect()
-            };
-            let k1 = rhs(t, &x);
-            let k2 = rhs(t + dt / 2.0, &step(&x, &k1, dt / 2.0));
-            let k3 = rhs(t + dt / 2.0, &step(&x, &k2, dt / 2.0));
-            let k4 = rhs(t + dt, &step(&x, &k3, dt));
-            for i in 0..WR_STATES {
-                x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-            }
+            rk4_step(&rhs, k as f64 * h + j as f64 * dt, &mut x, dt);
         }
         let t = (k + 1) as f64 * h;
         assert_eq!(me.set_time(t), fmi2OK);

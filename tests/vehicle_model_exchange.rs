@@ -25,7 +25,7 @@ use vehicle_fmu::c_api as api;
 use vehicle_fmu::{model_info, VehicleSlave, MODEL_EXCHANGE};
 
 mod hardening_support;
-use hardening_support::{callbacks, Recorder};
+use hardening_support::{callbacks, rk4_step, Recorder};
 
 use fmi2Status::*;
 
@@ -108,6 +108,32 @@ fn read(s: &mut VehicleSlave, unknowns: &[u32]) -> Vec<f64> {
     unknowns.iter().map(|&u| s.get_real(u).unwrap()).collect()
 }
 
+/// The unknowns with known `j` (state `x[j]` for `j < NX`, else the input `known`) moved
+/// by `h`; the known is put back.
+fn perturbed(
+    s: &mut VehicleSlave,
+    x: &[f64; NX],
+    j: usize,
+    known: u32,
+    h: f64,
+    unknowns: &[u32],
+) -> Vec<f64> {
+    if j < NX {
+        let mut y = *x;
+        y[j] += h;
+        s.set_continuous_states(&y).unwrap();
+        let changed = read(s, unknowns);
+        s.set_continuous_states(x).unwrap();
+        changed
+    } else {
+        let f = s.get_real(known).unwrap();
+        s.set_real(known, f + h).unwrap();
+        let changed = read(s, unknowns);
+        s.set_real(known, f).unwrap();
+        changed
+    }
+}
+
 /// Every dependency `ModelStructure` declares (derivatives and outputs) is one of the
 /// dynamics and no other: each known (state or input) moved alone changes exactly the
 /// unknowns that declare it, with a wide gap between a dependency (>= 1e-6 in the
@@ -131,20 +157,8 @@ fn vehicle_dependencies_are_those_of_the_dynamics() {
     let (mut smallest_dependency, mut largest_other) = (f64::INFINITY, 0.0f64);
     for (j, &known) in knowns.iter().enumerate() {
         // 1 um or urad, 0.1 mm/s or mrad/s, 1 N.
-        let changed = if j < NX {
-            let mut y = x;
-            y[j] += if j < 3 { 1e-6 } else { 1e-4 };
-            s.set_continuous_states(&y).unwrap();
-            let changed = read(&mut s, &unknowns);
-            s.set_continuous_states(&x).unwrap();
-            changed
-        } else {
-            let f = s.get_real(known).unwrap();
-            s.set_real(known, f + 1.0).unwrap();
-            let changed = read(&mut s, &unknowns);
-            s.set_real(known, f).unwrap();
-            changed
-        };
+        let h = [1e-6, 1e-4, 1.0][(j >= 3) as usize + (j >= NX) as usize];
+        let changed = perturbed(&mut s, &x, j, known, h, &unknowns);
         for (k, &u) in unknowns.iter().enumerate() {
             let declared = MODEL_EXCHANGE.dependencies_of(u).unwrap().contains(&known);
             let change = (changed[k] - base[k]).abs();
@@ -210,20 +224,7 @@ fn vehicle_directional_derivatives_are_the_exact_jacobian() {
         };
         assert_eq!(status, fmi2OK, "{:?}", fmu.log());
         let h = if j < NX { 1e-6 } else { 1.0 };
-        let changed = if j < NX {
-            let mut y = x;
-            y[j] += h;
-            s.set_continuous_states(&y).unwrap();
-            let changed = read(&mut s, &unknowns);
-            s.set_continuous_states(&x).unwrap();
-            changed
-        } else {
-            let f = s.get_real(known).unwrap();
-            s.set_real(known, f + h).unwrap();
-            let changed = read(&mut s, &unknowns);
-            s.set_real(known, f).unwrap();
-            changed
-        };
+        let changed = perturbed(&mut s, &x, j, known, h, &unknowns);
         for (k, &u) in unknowns.iter().enumerate() {
             let difference = (changed[k] - base[k]) / h;
             let declared = MODEL_EXCHANGE.dependencies_of(u).unwrap().contains(&known);
@@ -447,7 +448,7 @@ fn vehicle_model_exchange_with_rk4_reproduces_co_simulation() {
     me.start_model_exchange();
     let mut x = me.ok_read(api::fmi2GetContinuousStates, NX);
     assert_eq!(x, x_cs[0], "the same rest state");
-    let rhs = |t: f64, x: &[f64]| {
+    let rhs = &|t: f64, x: &[f64]| {
         assert_eq!(me.set_time(t), fmi2OK);
         assert_eq!(me.set_states(x), fmi2OK);
         let (u, _) = forces(rest, t);
@@ -464,17 +465,7 @@ fn vehicle_model_exchange_with_rk4_reproduces_co_simulation() {
     let mut worst = [0.0f64; NX];
     for k in 0..steps {
         for j in 0..substeps {
-            let t = k as f64 * h + j as f64 * dt;
-            let add = |x: &[f64], d: &[f64], c: f64| -> Vec<f64> {
-                x.iter().zip(d).map(|(x, d)| x + c * d).collect()
-            };
-            let k1 = rhs(t, &x);
-            let k2 = rhs(t + dt / 2.0, &add(&x, &k1, dt / 2.0));
-            let k3 = rhs(t + dt / 2.0, &add(&x, &k2, dt / 2.0));
-            let k4 = rhs(t + dt, &add(&x, &k3, dt));
-            for i in 0..NX {
-                x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-            }
+            rk4_step(rhs, k as f64 * h + j as f64 * dt, &mut x, dt);
         }
         let t = (k + 1) as f64 * h;
         assert_eq!(me.set_time(t), fmi2OK);

@@ -258,3 +258,19 @@ pub fn rss_bytes() -> u64 {
     // The page size of x86-64 and most AArch64 Linux kernels.
     pages * 4096
 }
+
+/// One classic RK4 step (Hairer, Norsett, Wanner I, II.1 table 1.2) of `dt` from `(t, x)`
+/// with the right-hand side `rhs` (an importer's own integrator over Model Exchange's
+/// fmi2GetDerivatives); `x` becomes the state at `t + dt`.
+pub fn rk4_step(rhs: &dyn Fn(f64, &[f64]) -> Vec<f64>, t: f64, x: &mut [f64], dt: f64) {
+    let add = |x: &[f64], d: &[f64], c: f64| -> Vec<f64> {
+        x.iter().zip(d).map(|(x, d)| x + c * d).collect()
+    };
+    let k1 = rhs(t, x);
+    let k2 = rhs(t + dt / 2.0, &add(x, &k1, dt / 2.0));
+    let k3 = rhs(t + dt / 2.0, &add(x, &k2, dt / 2.0));
+    let k4 = rhs(t + dt, &add(x, &k3, dt));
+    for (i, x) in x.iter_mut().enumerate() {
+        *x += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+    }
+}
