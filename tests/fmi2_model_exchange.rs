@@ -32,7 +32,7 @@ use fmi_schema::fmi2 as schema;
 use quick_xml::events::Event;
 
 mod hardening_support;
-use hardening_support::{callbacks, resources_uri, rk4_step, Recorder};
+use hardening_support::{callbacks, poisoned_event_info, resources_uri, rk4_step, Recorder};
 use wheelrail_fmu::WheelRailSlave;
 
 use fmi2Status::*;
@@ -649,14 +649,7 @@ impl Fmu {
     fn event_iteration(&self) -> (bool, Option<f64>) {
         let mut changed = false;
         for _ in 0..100 {
-            let mut info = fmi2EventInfo {
-                newDiscreteStatesNeeded: fmi2True,
-                terminateSimulation: fmi2True,
-                nominalsOfContinuousStatesChanged: fmi2True,
-                valuesOfContinuousStatesChanged: fmi2True,
-                nextEventTimeDefined: fmi2True,
-                nextEventTime: f64::NAN,
-            };
+            let mut info = poisoned_event_info();
             let s = unsafe { (self.me().new_discrete_states)(self.c, &mut info) };
             assert_eq!(s, fmi2OK, "{:?}", self.log());
             assert_eq!(info.terminateSimulation, fmi2False);

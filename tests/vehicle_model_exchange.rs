@@ -25,7 +25,7 @@ use vehicle_fmu::c_api as api;
 use vehicle_fmu::{model_info, VehicleSlave, MODEL_EXCHANGE};
 
 mod hardening_support;
-use hardening_support::{callbacks, rk4_step, Recorder};
+use hardening_support::{callbacks, poisoned_event_info, rk4_step, Recorder};
 
 use fmi2Status::*;
 
@@ -327,14 +327,7 @@ impl Fmu {
     /// Continuous-Time Mode.
     fn start_model_exchange(&self) {
         self.init();
-        let mut info = fmi2EventInfo {
-            newDiscreteStatesNeeded: fmi2True,
-            terminateSimulation: fmi2True,
-            nominalsOfContinuousStatesChanged: fmi2True,
-            valuesOfContinuousStatesChanged: fmi2True,
-            nextEventTimeDefined: fmi2True,
-            nextEventTime: f64::NAN,
-        };
+        let mut info = poisoned_event_info();
         assert_eq!(
             unsafe { api::fmi2NewDiscreteStates(self.c, &mut info) },
             fmi2OK

@@ -274,3 +274,16 @@ pub fn rk4_step(rhs: &dyn Fn(f64, &[f64]) -> Vec<f64>, t: f64, x: &mut [f64], dt
         *x += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
     }
 }
+
+/// An `fmi2EventInfo` with every flag set and a NaN next event time, for
+/// `fmi2NewDiscreteStates` to overwrite (a field it leaves alone shows).
+pub fn poisoned_event_info() -> fmi2EventInfo {
+    fmi2EventInfo {
+        newDiscreteStatesNeeded: fmi2True,
+        terminateSimulation: fmi2True,
+        nominalsOfContinuousStatesChanged: fmi2True,
+        valuesOfContinuousStatesChanged: fmi2True,
+        nextEventTimeDefined: fmi2True,
+        nextEventTime: f64::NAN,
+    }
+}
