@@ -1,5 +1,5 @@
-//! The SI units the project's models declare in `UnitDefinitions`, written once for
-//! WheelRail and its coupling partner (Vehicle.fmu). Exponents of kg, m, s and rad.
+//! The SI units WheelRail declares in `UnitDefinitions` (Vehicle.fmu derives its own from
+//! its rows' unit names). Exponents of kg, m, s and rad.
 //!
 //! FMI 2.0 (section 2.2.2, `BaseUnit`) gives a unit's SI form as *integer* exponents of
 //! the base units. The Hertz constant's N/m^1.5 (kg m^-1/2 s^-2) and the semi-axis
@@ -52,9 +52,4 @@ const M_PER_N1_3: UnitDefinition = named_only("m/N(1/3)");
 pub static UNITS: &[UnitDefinition] = &[
     M, M_PER_S, M_PER_S2, S, KG, KG_M2, N, N_PER_M, N_S_PER_M, N_PER_M1_5, PA, RAD, RAD_PER_S,
     RAD_PER_S2, PER_M, M_PER_N1_3,
-];
-
-/// Every unit a variable of Vehicle.fmu uses, and only those.
-pub static VEHICLE_UNITS: &[UnitDefinition] = &[
-    M, M_PER_S, M_PER_S2, S, KG, KG_M2, N, N_PER_M, N_S_PER_M, RAD,
 ];
