@@ -18,8 +18,11 @@
 use nalgebra::SVector;
 
 use crate::model::equilibrium::static_equilibrium;
-use crate::model::params::{CouplingMode, Parameters, STANDARD_GRAVITY};
+use crate::model::params::{
+    CouplingMode, ParameterError, Parameters, Requirement, STANDARD_GRAVITY,
+};
 use crate::model::system::{ModelError, State, SuspensionInput, WheelsetTrack, PHI_W, STATES, Z_W};
+use crate::names::ParamId;
 use crate::solver::{OdeSystem, Rk4, SolverError};
 
 /// Number of vehicle states: `[z_b, phi_b, z_c, v_b, omega_b, v_c]`.
@@ -83,31 +86,118 @@ impl Default for VehicleParameters {
     }
 }
 
-/// A vehicle parameter out of range.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("vehicle parameter {name} = {value}: must be finite and > 0")]
+/// A parameter of [`VehicleParameters`]; `Display`: its field path
+/// (`VehicleParameters::coach_mass`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum VehicleParamId {
+    CoachMass,
+    BogieMass,
+    BogieRollInertia,
+    SecondaryStiffness,
+    SecondaryDamping,
+    SecondaryHalfDistance,
+    PrimaryHalfDistance,
+    Gravity,
+}
+
+impl VehicleParamId {
+    /// Every id, each once.
+    pub const ALL: [VehicleParamId; 8] = [
+        VehicleParamId::CoachMass,
+        VehicleParamId::BogieMass,
+        VehicleParamId::BogieRollInertia,
+        VehicleParamId::SecondaryStiffness,
+        VehicleParamId::SecondaryDamping,
+        VehicleParamId::SecondaryHalfDistance,
+        VehicleParamId::PrimaryHalfDistance,
+        VehicleParamId::Gravity,
+    ];
+
+    /// Its position in [`VehicleParamId::ALL`] (an opaque key for a wrapper's table);
+    /// [`VehicleParamId::from_key`] inverts it.
+    pub fn key(self) -> u32 {
+        Self::ALL
+            .iter()
+            .position(|&id| id == self)
+            .unwrap_or_default() as u32
+    }
+
+    /// The id of [`VehicleParamId::key`] `key`; `None` for any other number.
+    pub fn from_key(key: u32) -> Option<Self> {
+        Self::ALL.get(key as usize).copied()
+    }
+
+    /// The field name in [`VehicleParameters`].
+    pub fn field(self) -> &'static str {
+        match self {
+            VehicleParamId::CoachMass => "coach_mass",
+            VehicleParamId::BogieMass => "bogie_mass",
+            VehicleParamId::BogieRollInertia => "bogie_roll_inertia",
+            VehicleParamId::SecondaryStiffness => "secondary_stiffness",
+            VehicleParamId::SecondaryDamping => "secondary_damping",
+            VehicleParamId::SecondaryHalfDistance => "secondary_half_distance",
+            VehicleParamId::PrimaryHalfDistance => "primary_half_distance",
+            VehicleParamId::Gravity => "gravity",
+        }
+    }
+}
+
+impl std::fmt::Display for VehicleParamId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "VehicleParameters::{}", self.field())
+    }
+}
+
+/// A vehicle parameter out of range. `Display` names it by its field path;
+/// [`VehicleParameterError::describe`] with other names.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct VehicleParameterError {
-    pub name: &'static str,
+    pub param: VehicleParamId,
     pub value: f64,
 }
+
+impl VehicleParameterError {
+    /// The message with the parameter spelled by `name`.
+    pub fn describe(&self, name: &dyn Fn(VehicleParamId) -> String) -> String {
+        let requirement = if self.param == VehicleParamId::SecondaryDamping {
+            "must be finite and >= 0"
+        } else {
+            "must be finite and > 0"
+        };
+        format!(
+            "vehicle parameter {} = {}: {requirement}",
+            name(self.param),
+            self.value
+        )
+    }
+}
+
+impl std::fmt::Display for VehicleParameterError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.describe(&|id| id.to_string()))
+    }
+}
+
+impl std::error::Error for VehicleParameterError {}
 
 impl VehicleParameters {
     /// Every value must be finite and positive (damping may be zero).
     pub fn validate(&self) -> Result<(), VehicleParameterError> {
+        use VehicleParamId::*;
         let checks = [
-            ("coach.mass", self.coach_mass, false),
-            ("bogie.mass", self.bogie_mass, false),
-            ("bogie.roll_inertia", self.bogie_roll_inertia, false),
-            ("secondary.stiffness", self.secondary_stiffness, false),
-            ("secondary.damping", self.secondary_damping, true),
-            ("secondary.d_2", self.secondary_half_distance, false),
-            ("primary.d_s", self.primary_half_distance, false),
-            ("gravity", self.gravity, false),
+            (CoachMass, self.coach_mass, false),
+            (BogieMass, self.bogie_mass, false),
+            (BogieRollInertia, self.bogie_roll_inertia, false),
+            (SecondaryStiffness, self.secondary_stiffness, false),
+            (SecondaryDamping, self.secondary_damping, true),
+            (SecondaryHalfDistance, self.secondary_half_distance, false),
+            (PrimaryHalfDistance, self.primary_half_distance, false),
+            (Gravity, self.gravity, false),
         ];
-        for (name, value, zero_ok) in checks {
+        for (param, value, zero_ok) in checks {
             let ok = value.is_finite() && (value > 0.0 || (zero_ok && value == 0.0));
             if !ok {
-                return Err(VehicleParameterError { name, value });
+                return Err(VehicleParameterError { param, value });
             }
         }
         Ok(())
@@ -235,10 +325,12 @@ pub fn coupled_rest(
     tolerance: f64,
 ) -> Result<CoupledRest, ModelError> {
     let k = track.parameters.primary_stiffness;
-    if !(k > 0.0) {
-        return Err(ModelError::Equilibrium(
-            "coupled rest: suspension.stiffness must be > 0".into(),
-        ));
+    if !(k.is_finite() && k > 0.0) {
+        return Err(ModelError::Parameter(ParameterError {
+            param: ParamId::PrimaryStiffness,
+            value: k,
+            requirement: Requirement::PositiveWhenCoupled,
+        }));
     }
     let w = vehicle.parameters.weight();
     let mut z = [-w / (2.0 * k); 2];
@@ -277,9 +369,7 @@ impl Monolithic {
         vehicle: VehicleParameters,
         resource_dir: Option<&std::path::Path>,
     ) -> Result<(Self, MonolithicState), ModelError> {
-        vehicle
-            .validate()
-            .map_err(|e| ModelError::Equilibrium(e.to_string()))?;
+        vehicle.validate().map_err(ModelError::Vehicle)?;
         parameters.coupling_mode = CouplingMode::Coupled;
         let mut track = WheelsetTrack::new(parameters, resource_dir)?;
         track.set_distance_rolled(0.0, 0.0);

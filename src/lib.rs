@@ -12,6 +12,8 @@
 //! - [`solver`]: RK4 and Dormand-Prince 5(4) over fixed-size vectors, no allocation per step.
 //! - [`simulation`]: a model plus an integrator plus time bookkeeping; what the FMU steps.
 //! - [`coupled`]: a partner vehicle model and the monolithic vehicle + track reference.
+//! - [`names`]: the typed ids ([`names::ParamId`]) by which errors name parameters; a
+//!   wrapper spells them with its own names (the FMU: its variable names).
 //!
 //! Outside this crate: `fmi2-export` (the generic FMI 2.0 layer and the model-description
 //! writers), `wheelrail-fmu` and `vehicle-fmu` (each FMU's variable table and slave, and a
@@ -19,5 +21,6 @@
 
 pub mod coupled;
 pub mod model;
+pub mod names;
 pub mod simulation;
 pub mod solver;

@@ -9,9 +9,10 @@ use nalgebra::Complex;
 use crate::model::equilibrium::static_equilibrium;
 use crate::model::linear::jacobian;
 use crate::model::outputs::Outputs;
-use crate::model::params::Parameters;
+use crate::model::params::{non_negative, positive, ParameterError, Parameters, Requirement};
 use crate::model::profile::MeasuredProfile;
 use crate::model::system::{Inputs, ModelError, State, WheelsetTrack};
+use crate::names::{ParamId, ParamNames, RustNames, Setting};
 use crate::solver::{
     bounded_eigenvalues, rk4_max_stable_step, Dopri5, Rk4, SolverError, RK4_REAL_STABILITY_LIMIT,
 };
@@ -100,16 +101,39 @@ impl Integrator {
     }
 }
 
+impl SolverSettings {
+    /// Checks the settings the chosen integrator uses; the error names the first bad one.
+    pub fn validate(&self) -> Result<(), ParameterError> {
+        match self.kind {
+            IntegratorKind::Rk4 => positive(ParamId::Rk4Step, self.rk4_step)?,
+            IntegratorKind::Dopri5 => {
+                non_negative(ParamId::RelativeTolerance, self.relative_tolerance)?;
+                non_negative(ParamId::AbsoluteTolerance, self.absolute_tolerance)?;
+                if self.relative_tolerance == 0.0 && self.absolute_tolerance == 0.0 {
+                    return Err(ParameterError {
+                        param: ParamId::RelativeTolerance,
+                        value: 0.0,
+                        requirement: Requirement::NotBothTolerancesZero,
+                    });
+                }
+                positive(ParamId::MaxStep, self.max_step)?;
+            }
+        }
+        if self.max_steps == 0 {
+            return Err(ParameterError {
+                param: ParamId::MaxSteps,
+                value: 0.0,
+                requirement: Requirement::AtLeastOne,
+            });
+        }
+        Ok(())
+    }
+}
+
 /// The integrator for `settings`, which must be valid and allow at least one step.
 fn checked_integrator(settings: &SolverSettings) -> Result<Integrator, ModelError> {
-    let integrator = Integrator::new(settings)
-        .map_err(|e| ModelError::Equilibrium(format!("integrator: {e}")))?;
-    if settings.max_steps == 0 {
-        return Err(ModelError::Equilibrium(
-            "integrator: solver.max_steps must be >= 1".to_string(),
-        ));
-    }
-    Ok(integrator)
+    settings.validate()?;
+    Integrator::new(settings).map_err(ModelError::Integrator)
 }
 
 /// A running simulation of the wheelset-track model.
@@ -309,8 +333,13 @@ impl Rk4Stability {
     }
 
     /// The message for the user when the step is unstable: the step, the limit, the speed
-    /// and the fixes.
+    /// and the fixes, the settings named by their Rust field paths.
     pub fn message(&self) -> String {
+        self.describe(&RustNames)
+    }
+
+    /// [`Rk4Stability::message`] with the settings spelled by `names`.
+    pub fn describe(&self, names: &dyn ParamNames) -> String {
         let l = self.limiting_eigenvalue;
         // Name the mode: the creep-damped roll when the cheap bound explains the eigenvalue.
         let mode = if self.creep_roll_rate >= 0.5 * l.norm() {
@@ -326,13 +355,13 @@ impl Rk4Stability {
             )
         };
         format!(
-            "solver.rk4_step = {:.3e} s is unstable at vehicle.speed = {} m/s (t = {} s): the \
-             stiffest mode of the linearised model, lambda = {:.4e}{:+.4e}i 1/s ({mode}), \
-             needs |R(h lambda)| <= 1, RK4's stability limit (h |lambda| <= {:.4} on the \
-             negative real axis); here h |lambda| = {:.4} and |R| = {:.4}, so the largest \
-             stable step is {:.4e} s. Fixes: set solver.rk4_step <= {:.2e} s (half the limit, \
-             a margin for load peaks), or solver.method = 2 (DOPRI5, which adapts its step to \
-             the stiffness), or a higher vehicle.speed.",
+            "{step} = {:.3e} s is unstable at {speed} = {} m/s (t = {} s): the stiffest mode \
+             of the linearised model, lambda = {:.4e}{:+.4e}i 1/s ({mode}), needs \
+             |R(h lambda)| <= 1, RK4's stability limit (h |lambda| <= {:.4} on the negative \
+             real axis); here h |lambda| = {:.4} and |R| = {:.4}, so the largest stable step \
+             is {:.4e} s. Fixes: set {step} <= {:.2e} s (half the limit, a margin for load \
+             peaks), or {dopri5} (DOPRI5, which adapts its step to the stiffness), or a \
+             higher {speed}.",
             self.step,
             self.speed,
             self.time,
@@ -343,6 +372,9 @@ impl Rk4Stability {
             self.amplification,
             self.max_stable_step,
             self.suggested_step(),
+            step = names.name(ParamId::Rk4Step),
+            speed = names.name(ParamId::Speed),
+            dopri5 = names.setting(Setting::SolverMethod(IntegratorKind::Dopri5)),
         )
     }
 }

@@ -8,12 +8,14 @@ use std::f64::consts::TAU;
 use std::sync::Arc;
 
 use wheelrail::model::flat::{ChordFlat, FlatShape};
+use wheelrail::model::params::{ParameterError, Requirement};
 use wheelrail::model::profile::MeasuredProfile;
 use wheelrail::model::trajectory::{
     contact_patch_filter, profile_envelope, rolling_envelope, TrajectoryOptions,
     DEFAULT_FILTER_POINTS,
 };
-use wheelrail::model::{IrregularityInput, Parameters, WheelsetTrack};
+use wheelrail::model::{IrregularityInput, ModelError, Parameters, WheelsetTrack};
+use wheelrail::names::{ParamId, Side};
 use wheelrail::simulation::{Simulation, SolverSettings};
 
 const R: f64 = 0.43;
@@ -289,21 +291,37 @@ fn inconsistent_chord_flats_are_refused_naming_the_parameter() {
     p.right.irregularity.flat_shape = FlatShape::Chord;
     p.right.irregularity.flat_depth = 3e-4;
     p.right.irregularity.flat_length = 0.03;
-    let e = WheelsetTrack::new(p.clone(), None).unwrap_err().to_string();
+    let e = WheelsetTrack::new(p.clone(), None).unwrap_err();
     assert!(
-        e.contains("wheel.right.flat.length") && e.contains("chord flat"),
-        "{e}"
+        matches!(
+            e,
+            ModelError::Parameter(ParameterError {
+                param: ParamId::FlatLength(Side::Right),
+                requirement: Requirement::ChordRelation(Side::Right),
+                ..
+            })
+        ),
+        "{e:?}"
     );
+    assert!(e.to_string().contains("chord flat"), "{e}");
     // The consistent length passes.
     p.right.irregularity.flat_length = ChordFlat::length_for_depth(R, 3e-4);
     assert!(WheelsetTrack::new(p.clone(), None).is_ok());
     p.right.irregularity.flat_depth = 0.0;
     p.right.irregularity.flat_length = 0.9;
-    let e = WheelsetTrack::new(p, None).unwrap_err().to_string();
+    let e = WheelsetTrack::new(p, None).unwrap_err();
     assert!(
-        e.contains("wheel.right.flat.length") && e.contains("diameter"),
-        "{e}"
+        matches!(
+            e,
+            ModelError::Parameter(ParameterError {
+                param: ParamId::FlatLength(Side::Right),
+                requirement: Requirement::ChordShorterThanDiameter,
+                ..
+            })
+        ),
+        "{e:?}"
     );
+    assert!(e.to_string().contains("diameter"), "{e}");
 }
 
 /// The stored trajectory of the default rounded flat converges with the grid: the peak normal

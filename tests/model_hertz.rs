@@ -4,7 +4,8 @@
 use proptest::prelude::*;
 use std::f64::consts::{FRAC_PI_2, PI};
 use wheelrail::model::hertz::{
-    complete_elliptic_integrals, hertz_contact, ContactGeometry, HertzContact, HertzError,
+    complete_elliptic_integrals, hertz_contact, ContactGeometry, ContactRadius, HertzContact,
+    HertzError, HertzParam,
 };
 
 const E: f64 = 210e9;
@@ -193,7 +194,7 @@ fn bad_inputs_are_named() {
     assert_eq!(
         hertz_contact(&bad, E, NU),
         Err(HertzError::Radius {
-            name: "rail_crown_radius",
+            name: ContactRadius::RailCrown,
             value: -0.3
         })
     );
@@ -204,7 +205,7 @@ fn bad_inputs_are_named() {
     assert!(matches!(
         hertz_contact(&bad, E, NU),
         Err(HertzError::Radius {
-            name: "wheel_rolling_radius",
+            name: ContactRadius::WheelRolling,
             ..
         })
     ));
@@ -220,13 +221,16 @@ fn bad_inputs_are_named() {
     assert_eq!(
         HertzContact::new(9e10, 0.0, 1e-4),
         Err(HertzError::Parameter {
-            name: "a1",
+            name: HertzParam::A1,
             value: 0.0
         })
     );
     assert!(matches!(
         HertzContact::new(f64::NAN, 1e-4, 1e-4),
-        Err(HertzError::Parameter { name: "k_h", .. })
+        Err(HertzError::Parameter {
+            name: HertzParam::KH,
+            ..
+        })
     ));
 }
 

@@ -6,6 +6,7 @@ use wheelrail::model::linear::jacobian;
 use wheelrail::model::params::{CurveDirection, Parameters, StaticLoads};
 use wheelrail::model::static_equilibrium;
 use wheelrail::model::system::{State, WheelsetTrack, DOF, PHI_S, PHI_W, Z_RL, Z_RR, Z_S, Z_W};
+use wheelrail::names::{ParamId, Side};
 use wheelrail::simulation::{IntegratorKind, Simulation, SolverSettings};
 
 fn straight(mut p: Parameters) -> Parameters {
@@ -474,35 +475,37 @@ fn speed_change_keeps_the_distance_continuous() {
 
 #[test]
 fn invalid_parameters_are_refused_by_name() {
-    let cases: Vec<(Box<dyn Fn(&mut Parameters)>, &str)> = vec![
-        (Box::new(|p| p.wheelset_mass = 0.0), "wheelset.mass"),
-        (Box::new(|p| p.pad_stiffness = -1.0), "pad.stiffness"),
-        (Box::new(|p| p.speed = f64::NAN), "vehicle.speed"),
+    let cases: Vec<(Box<dyn Fn(&mut Parameters)>, ParamId)> = vec![
+        (Box::new(|p| p.wheelset_mass = 0.0), ParamId::WheelsetMass),
+        (Box::new(|p| p.pad_stiffness = -1.0), ParamId::PadStiffness),
+        (Box::new(|p| p.speed = f64::NAN), ParamId::Speed),
         (
             Box::new(|p| p.left.rolling_radius = 0.0),
-            "wheel.left.rolling_radius",
+            ParamId::WheelRadius(Side::Left),
         ),
         (
             Box::new(|p| p.right.irregularity.flat_depth = -1e-3),
-            "wheel.right.flat.depth",
+            ParamId::FlatDepth(Side::Right),
         ),
         (
             Box::new(|p| p.curve_radius = f64::INFINITY),
-            "track.curve_radius",
+            ParamId::CurveRadius,
         ),
         (
             Box::new(|p| {
                 p.curve_direction = CurveDirection::Straight;
                 p.cant = 0.1
             }),
-            "track.cant",
+            ParamId::Cant,
         ),
     ];
-    for (mutate, name) in cases {
+    for (mutate, id) in cases {
         let mut p = Parameters::default();
         mutate(&mut p);
         let e = p.validate().unwrap_err();
-        assert_eq!(e.name, name, "{e}");
+        assert_eq!(e.param, id, "{e}");
+        // Display names the Rust field, and the typed id says which one.
+        assert!(e.to_string().contains(&id.rust_name()), "{e}");
         assert!(WheelsetTrack::new(p, None).is_err());
     }
 }

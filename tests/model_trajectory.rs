@@ -7,7 +7,9 @@ use std::sync::Arc;
 
 use proptest::prelude::*;
 use wheelrail::model::flat::{ChordFlat, FlatShape};
-use wheelrail::model::profile::{MeasuredProfile, Polygon, ProfileError, WheelFlat, WheelProfile};
+use wheelrail::model::profile::{
+    MeasuredProfile, Polygon, ProfileError, ProfileParam, WheelFlat, WheelProfile,
+};
 use wheelrail::model::trajectory::{
     contact_patch_filter, profile_envelope, rolling_envelope, PeriodicCurve, Trajectory,
     TrajectoryOptions, DEFAULT_FILTER_POINTS,
@@ -120,7 +122,9 @@ fn chord_flat_depth_and_length_from_either() {
     // Both given: consistent accepted, inconsistent refused naming the length.
     assert!(ChordFlat::new(R, d, l * (1.0 + 1e-9), 0.0).is_ok());
     match ChordFlat::new(R, d, 1.01 * l, 0.0) {
-        Err(ProfileError::InvalidParameter { name, .. }) => assert_eq!(name, "flat.length"),
+        Err(ProfileError::InvalidParameter { name, .. }) => {
+            assert_eq!(name, ProfileParam::FlatLength)
+        }
         other => panic!("{other:?}"),
     }
     // Both zero: no flat.
@@ -596,7 +600,7 @@ fn evaluation_is_periodic_and_rejects_non_finite_distances() {
 #[test]
 fn invalid_inputs_are_refused_with_the_name() {
     let name_of = |r: Result<Trajectory, ProfileError>| match r {
-        Err(ProfileError::InvalidParameter { name, .. }) => name,
+        Err(ProfileError::InvalidParameter { name, .. }) => name.name(),
         other => panic!("{other:?}"),
     };
     let zero = |_: f64| 0.0;

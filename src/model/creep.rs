@@ -302,14 +302,32 @@ pub enum CreepError {
     /// A Kalker coefficient not finite or not positive.
     #[error("Kalker coefficient {name} must be finite and > 0, got {value}")]
     Coefficient {
-        /// "c11", "c22" or "c23".
-        name: &'static str,
+        /// Which coefficient.
+        name: KalkerCoefficient,
         /// The rejected value.
         value: f64,
     },
     /// Friction coefficient of the saturation law not finite or not positive.
     #[error("friction coefficient must be finite and > 0, got {0}")]
     FrictionCoefficient(f64),
+}
+
+/// One of Kalker's coefficients (a field of [`KalkerCoefficients`]); `Display`: its name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum KalkerCoefficient {
+    C11,
+    C22,
+    C23,
+}
+
+impl std::fmt::Display for KalkerCoefficient {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            KalkerCoefficient::C11 => "c11",
+            KalkerCoefficient::C22 => "c22",
+            KalkerCoefficient::C23 => "c23",
+        })
+    }
 }
 
 /// Everything that is constant for one wheel during a run, precomputed once (the hot
@@ -344,9 +362,9 @@ impl CreepLaw {
             return Err(CreepError::ShearModulus(shear_modulus));
         }
         for (name, value) in [
-            ("c11", coefficients.c11),
-            ("c22", coefficients.c22),
-            ("c23", coefficients.c23),
+            (KalkerCoefficient::C11, coefficients.c11),
+            (KalkerCoefficient::C22, coefficients.c22),
+            (KalkerCoefficient::C23, coefficients.c23),
         ] {
             if !(value.is_finite() && value > 0.0) {
                 return Err(CreepError::Coefficient { name, value });
@@ -459,7 +477,10 @@ mod tests {
         );
         assert!(matches!(
             CreepLaw::new(law, KalkerCoefficients { c22: f64::NAN, ..c }, 79.3e9, None),
-            Err(CreepError::Coefficient { name: "c22", .. })
+            Err(CreepError::Coefficient {
+                name: KalkerCoefficient::C22,
+                ..
+            })
         ));
         assert_eq!(
             CreepLaw::new(law, c, 79.3e9, Some(0.0)),

@@ -25,7 +25,7 @@
 
 use std::f64::consts::{PI, TAU};
 
-use super::profile::{ProfileError, MAX_DEVIATION};
+use super::profile::{ProfileError, ProfileParam, MAX_DEVIATION};
 use super::trajectory::wrap_periodic;
 
 /// Which geometry a wheel flat has.
@@ -98,14 +98,14 @@ impl ChordFlat {
         };
         if !(radius.is_finite() && radius > 0.0) {
             return Err(invalid(
-                "radius",
+                ProfileParam::Radius,
                 radius,
                 "must be finite and > 0 m".to_string(),
             ));
         }
         if !(depth.is_finite() && depth >= 0.0 && depth < MAX_DEVIATION.min(radius)) {
             return Err(invalid(
-                "flat.depth",
+                ProfileParam::FlatDepth,
                 depth,
                 format!(
                     "a chord flat's depth must be in [0, {}) m (below {MAX_DEVIATION} m and \
@@ -116,7 +116,7 @@ impl ChordFlat {
         }
         if !(length.is_finite() && length >= 0.0 && length < 2.0 * radius) {
             return Err(invalid(
-                "flat.length",
+                ProfileParam::FlatLength,
                 length,
                 format!(
                     "a chord flat's length must be in [0, 2 r) = [0, {}) m",
@@ -126,7 +126,7 @@ impl ChordFlat {
         }
         if !position.is_finite() {
             return Err(invalid(
-                "flat.position",
+                ProfileParam::FlatPosition,
                 position,
                 "must be finite (rad)".to_string(),
             ));
@@ -138,7 +138,7 @@ impl ChordFlat {
                 let d = Self::depth_for_length(radius, length);
                 if d >= MAX_DEVIATION {
                     return Err(invalid(
-                        "flat.length",
+                        ProfileParam::FlatLength,
                         length,
                         format!(
                             "the chord of this length is {d} m deep, beyond the {MAX_DEVIATION} \
@@ -152,7 +152,7 @@ impl ChordFlat {
                 let expected = Self::length_for_depth(radius, depth);
                 if (length - expected).abs() > CHORD_RELATION_TOLERANCE * expected {
                     return Err(invalid(
-                        "flat.length",
+                        ProfileParam::FlatLength,
                         length,
                         format!(
                             "with depth {depth} m a chord of a wheel of radius {radius} m is \

@@ -17,6 +17,8 @@
 
 use std::f64::consts::PI;
 
+use crate::names::{ParamId, ParamNames, Side};
+
 /// Principal radii of curvature at the contact point, m. `f64::INFINITY` means flat in
 /// that direction (allowed, as long as the other body is curved in it).
 ///
@@ -79,8 +81,8 @@ pub enum HertzError {
     /// A radius of curvature is NaN, zero or negative.
     #[error("{name} must be > 0 m (f64::INFINITY = flat), got {value}")]
     Radius {
-        /// Field name in [`ContactGeometry`].
-        name: &'static str,
+        /// The field of [`ContactGeometry`].
+        name: ContactRadius,
         /// The rejected value, m.
         value: f64,
     },
@@ -108,11 +110,95 @@ pub enum HertzError {
     /// A directly given Hertz parameter is not finite or not positive.
     #[error("{name} must be finite and > 0, got {value}")]
     Parameter {
-        /// "k_h", "a1" or "b1".
-        name: &'static str,
+        /// The field of [`HertzContact`].
+        name: HertzParam,
         /// The rejected value.
         value: f64,
     },
+}
+
+impl HertzError {
+    /// The message with the parameters of the wheel on `side` spelled by `names` where the
+    /// refused value is one of them.
+    pub fn describe(&self, side: Side, names: &dyn ParamNames) -> String {
+        let id = match *self {
+            HertzError::Radius { name, .. } => name.wheel_param(side),
+            HertzError::Parameter { name, .. } => Some(name.wheel_param(side)),
+            _ => None,
+        };
+        match (id, self) {
+            (Some(id), HertzError::Radius { value, .. }) => format!(
+                "{} must be > 0 m (infinite = flat), got {value}",
+                names.name(id)
+            ),
+            (Some(id), HertzError::Parameter { value, .. }) => {
+                format!("{} must be finite and > 0, got {value}", names.name(id))
+            }
+            _ => self.to_string(),
+        }
+    }
+}
+
+/// A radius of curvature of [`ContactGeometry`]; `Display`: its field name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ContactRadius {
+    WheelRolling,
+    WheelTransverse,
+    RailRolling,
+    RailCrown,
+}
+
+impl ContactRadius {
+    /// The wheel parameter (of the wheel on `side`) the radius comes from; the rail's
+    /// rolling radius is no parameter (a straight rail).
+    pub fn wheel_param(self, side: Side) -> Option<ParamId> {
+        match self {
+            ContactRadius::WheelRolling => Some(ParamId::WheelRadius(side)),
+            ContactRadius::WheelTransverse => Some(ParamId::TransverseRadius(side)),
+            ContactRadius::RailRolling => None,
+            ContactRadius::RailCrown => Some(ParamId::RailCrownRadius(side)),
+        }
+    }
+}
+
+impl std::fmt::Display for ContactRadius {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            ContactRadius::WheelRolling => "wheel_rolling_radius",
+            ContactRadius::WheelTransverse => "wheel_transverse_radius",
+            ContactRadius::RailRolling => "rail_rolling_radius",
+            ContactRadius::RailCrown => "rail_crown_radius",
+        })
+    }
+}
+
+/// A field of [`HertzContact`]; `Display`: its name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum HertzParam {
+    KH,
+    A1,
+    B1,
+}
+
+impl HertzParam {
+    /// The override parameter of the wheel on `side`.
+    pub fn wheel_param(self, side: Side) -> ParamId {
+        match self {
+            HertzParam::KH => ParamId::HertzKH(side),
+            HertzParam::A1 => ParamId::HertzA1(side),
+            HertzParam::B1 => ParamId::HertzB1(side),
+        }
+    }
+}
+
+impl std::fmt::Display for HertzParam {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            HertzParam::KH => "k_h",
+            HertzParam::A1 => "a1",
+            HertzParam::B1 => "b1",
+        })
+    }
 }
 
 /// Complete elliptic integrals of the first and second kind, `K(m)` and `E(m)`, of
@@ -236,7 +322,7 @@ fn solve_shape(ratio: f64) -> Option<EllipseShape> {
     })
 }
 
-fn check_radius(name: &'static str, value: f64) -> Result<f64, HertzError> {
+fn check_radius(name: ContactRadius, value: f64) -> Result<f64, HertzError> {
     // NaN fails `value > 0`.
     if value > 0.0 {
         Ok(1.0 / value) // curvature, 1/m; 0 for f64::INFINITY
@@ -274,10 +360,10 @@ pub fn hertz_contact(
     if !(poisson_ratio > -1.0 && poisson_ratio < 0.5) {
         return Err(HertzError::PoissonRatio(poisson_ratio));
     }
-    let kw_x = check_radius("wheel_rolling_radius", geom.wheel_rolling_radius)?;
-    let kw_y = check_radius("wheel_transverse_radius", geom.wheel_transverse_radius)?;
-    let kr_x = check_radius("rail_rolling_radius", geom.rail_rolling_radius)?;
-    let kr_y = check_radius("rail_crown_radius", geom.rail_crown_radius)?;
+    let kw_x = check_radius(ContactRadius::WheelRolling, geom.wheel_rolling_radius)?;
+    let kw_y = check_radius(ContactRadius::WheelTransverse, geom.wheel_transverse_radius)?;
+    let kr_x = check_radius(ContactRadius::RailRolling, geom.rail_rolling_radius)?;
+    let kr_y = check_radius(ContactRadius::RailCrown, geom.rail_crown_radius)?;
 
     // Gap h = A x^2 + B y^2 (Johnson eq. 4.9 with both bodies convex, axes aligned).
     let a_curv = 0.5 * (kw_x + kr_x);
@@ -350,7 +436,11 @@ impl HertzContact {
     /// # Errors
     /// [`HertzError::Parameter`] naming the first bad value.
     pub fn new(k_h: f64, a1: f64, b1: f64) -> Result<Self, HertzError> {
-        for (name, value) in [("k_h", k_h), ("a1", a1), ("b1", b1)] {
+        for (name, value) in [
+            (HertzParam::KH, k_h),
+            (HertzParam::A1, a1),
+            (HertzParam::B1, b1),
+        ] {
             if !(value.is_finite() && value > 0.0) {
                 return Err(HertzError::Parameter { name, value });
             }

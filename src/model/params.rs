@@ -10,6 +10,7 @@ use super::creep::{KalkerSource, TangentialLaw};
 use super::flat::{ChordFlat, FlatShape, CHORD_RELATION_TOLERANCE};
 use super::hertz::HertzContact;
 use super::trajectory::TrajectoryOptions;
+use crate::names::{ParamId, ParamNames, RustNames, Setting, Side};
 
 /// Standard gravity, m/s^2 (ISO 80000-3).
 pub const STANDARD_GRAVITY: f64 = 9.80665;
@@ -331,25 +332,142 @@ impl Parameters {
     }
 }
 
-/// A parameter with a non-physical value. Names the parameter (dotted FMI name) and says
-/// what is required.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("parameter {name} = {value}: {requirement}")]
-pub struct ParameterError {
-    pub name: String,
-    pub value: f64,
-    pub requirement: &'static str,
+/// What a parameter's value must satisfy: the requirement a [`ParameterError`] states.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Requirement {
+    /// Finite and > 0.
+    Positive,
+    /// Finite and >= 0.
+    NonNegative,
+    /// Finite.
+    Finite,
+    /// At least 1 (a count).
+    AtLeastOne,
+    /// > 0, infinite meaning flat (a radius of curvature).
+    PositiveOrFlat,
+    /// Finite, within +-1.2 rad (a contact angle).
+    ContactAngle,
+    /// Finite, in [0, 0.01] m (a flat's depth).
+    FlatDepth,
+    /// Finite, >= 0 and shorter than half the circumference (a flat's length).
+    FlatLength,
+    /// A chord flat's length below the wheel's diameter.
+    ChordShorterThanDiameter,
+    /// A chord flat's depth and length, both given, satisfy the chord relation; the
+    /// depth is that of this wheel.
+    ChordRelation(Side),
+    /// The chord of the given length is at most 0.01 m deep.
+    ChordDepthLimit,
+    /// Finite with |A| <= 0.01 m (a polygon's amplitude).
+    PolygonAmplitude,
+    /// Finite and >= 10 m (a curve radius).
+    CurveRadius,
+    /// Poisson's ratio E/(2G) - 1 in [0, 0.5).
+    PoissonRatio,
+    /// |cant| below the rolling circles' half distance a0.
+    CantVsGauge,
+    /// 0 on straight track.
+    ZeroOnStraightTrack,
+    /// Finite and > 0 for the rest state of a coupled run (the primary stiffness).
+    PositiveWhenCoupled,
+    /// Not 0 together with the other DOPRI5 tolerance.
+    NotBothTolerancesZero,
 }
 
-fn require(
-    name: &str,
+impl Requirement {
+    /// The requirement in words, other parameters named by `names`.
+    pub fn describe(self, names: &dyn ParamNames) -> String {
+        use Requirement::*;
+        match self {
+            Positive => "must be finite and > 0".into(),
+            NonNegative => "must be finite and >= 0".into(),
+            Finite => "must be finite".into(),
+            AtLeastOne => "must be >= 1".into(),
+            PositiveOrFlat => "must be > 0 (infinite = flat)".into(),
+            ContactAngle => "must be finite and within +-1.2 rad".into(),
+            FlatDepth => "must be finite, >= 0 and <= 0.01 m".into(),
+            FlatLength => "must be finite, >= 0 and (cross-constraint flat length) shorter \
+                           than half the circumference, pi x wheel radius"
+                .into(),
+            ChordShorterThanDiameter => "(cross-constraint chord flat) a chord must be \
+                                         shorter than the wheel's diameter, 2 x wheel radius"
+                .into(),
+            ChordRelation(side) => format!(
+                "(cross-constraint chord flat) with {} given too, depth and length must \
+                 satisfy the chord relation (l/2)^2 = 2 r d - d^2 to 1e-6; give one of them \
+                 and 0 for the other",
+                names.name(ParamId::FlatDepth(side))
+            ),
+            ChordDepthLimit => "(cross-constraint chord flat) the chord of this length is \
+                                deeper than 0.01 m, the largest flat depth"
+                .into(),
+            PolygonAmplitude => "must be finite and |A| <= 0.01 m".into(),
+            CurveRadius => "must be finite and >= 10 m".into(),
+            PoissonRatio => format!(
+                "cross-constraint Poisson's ratio: E/(2G) - 1 with {} must lie in [0, 0.5), \
+                 i.e. E/3 < G <= E/2",
+                names.name(ParamId::YoungModulus)
+            ),
+            CantVsGauge => format!(
+                "cross-constraint cant vs gauge: must be finite and |{}| < {} (cant angle \
+                 asin(cant / 2 a0) below 30 degrees)",
+                names.name(ParamId::Cant),
+                names.name(ParamId::RollingCircleHalfDistance)
+            ),
+            ZeroOnStraightTrack => format!(
+                "must be 0 on straight track ({})",
+                names.setting(Setting::CurveDirection(CurveDirection::Straight))
+            ),
+            PositiveWhenCoupled => {
+                "must be finite and > 0 for the rest state of a coupled run".into()
+            }
+            NotBothTolerancesZero => format!(
+                "must not be 0 together with {}",
+                names.name(ParamId::AbsoluteTolerance)
+            ),
+        }
+    }
+}
+
+/// A parameter with a non-physical value: which one, its value and what is required.
+/// `Display` names the parameter by its Rust field path; [`ParameterError::describe`]
+/// with other names.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ParameterError {
+    pub param: ParamId,
+    pub value: f64,
+    pub requirement: Requirement,
+}
+
+impl ParameterError {
+    /// The message with parameters spelled by `names`.
+    pub fn describe(&self, names: &dyn ParamNames) -> String {
+        format!(
+            "parameter {} = {}: {}",
+            names.name(self.param),
+            self.value,
+            self.requirement.describe(names)
+        )
+    }
+}
+
+impl std::fmt::Display for ParameterError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.describe(&RustNames))
+    }
+}
+
+impl std::error::Error for ParameterError {}
+
+pub(crate) fn require(
+    param: ParamId,
     value: f64,
     ok: bool,
-    requirement: &'static str,
+    requirement: Requirement,
 ) -> Result<(), ParameterError> {
     if value.is_nan() || !ok {
         Err(ParameterError {
-            name: name.to_string(),
+            param,
             value,
             requirement,
         })
@@ -358,114 +476,109 @@ fn require(
     }
 }
 
-fn positive(name: &str, value: f64) -> Result<(), ParameterError> {
+pub(crate) fn positive(param: ParamId, value: f64) -> Result<(), ParameterError> {
     require(
-        name,
+        param,
         value,
         value.is_finite() && value > 0.0,
-        "must be finite and > 0",
+        Requirement::Positive,
     )
 }
 
-fn non_negative(name: &str, value: f64) -> Result<(), ParameterError> {
+pub(crate) fn non_negative(param: ParamId, value: f64) -> Result<(), ParameterError> {
     require(
-        name,
+        param,
         value,
         value.is_finite() && value >= 0.0,
-        "must be finite and >= 0",
+        Requirement::NonNegative,
     )
 }
 
 impl WheelParameters {
-    fn validate(&self, side: &str) -> Result<(), ParameterError> {
-        let n = |field: &str| format!("wheel.{side}.{field}");
-        positive(&n("rolling_radius"), self.rolling_radius)?;
+    fn validate(&self, side: Side) -> Result<(), ParameterError> {
+        use ParamId::*;
+        positive(WheelRadius(side), self.rolling_radius)?;
         require(
-            &n("transverse_radius"),
+            TransverseRadius(side),
             self.transverse_radius,
             self.transverse_radius > 0.0,
-            "must be > 0 (infinite = flat)",
+            Requirement::PositiveOrFlat,
         )?;
         require(
-            &n("rail_crown_radius"),
+            RailCrownRadius(side),
             self.rail_crown_radius,
             self.rail_crown_radius > 0.0,
-            "must be > 0 (infinite = flat)",
+            Requirement::PositiveOrFlat,
         )?;
         require(
-            &n("contact_angle"),
+            ContactAngle(side),
             self.contact_angle,
             self.contact_angle.abs() <= 1.2,
-            "must be finite and within +-1.2 rad",
+            Requirement::ContactAngle,
         )?;
         if let Some(h) = self.hertz_override {
-            positive(&n("hertz.K_H"), h.k_h)?;
-            positive(&n("hertz.a1"), h.a1)?;
-            positive(&n("hertz.b1"), h.b1)?;
+            positive(HertzKH(side), h.k_h)?;
+            positive(HertzA1(side), h.a1)?;
+            positive(HertzB1(side), h.b1)?;
         }
         let irr = &self.irregularity;
         require(
-            &n("flat.depth"),
+            FlatDepth(side),
             irr.flat_depth,
             irr.flat_depth.is_finite() && (0.0..=0.01).contains(&irr.flat_depth),
-            "must be finite, >= 0 and <= 0.01 m",
+            Requirement::FlatDepth,
         )?;
         require(
-            &n("flat.length"),
+            FlatLength(side),
             irr.flat_length,
             irr.flat_length.is_finite()
                 && irr.flat_length >= 0.0
                 && irr.flat_length < std::f64::consts::PI * self.rolling_radius,
-            "must be finite, >= 0 and (cross-constraint flat length) shorter than half the \
-             circumference, pi x wheel radius",
+            Requirement::FlatLength,
         )?;
         if irr.flat_shape == FlatShape::Chord {
             let (r, d, l) = (self.rolling_radius, irr.flat_depth, irr.flat_length);
             require(
-                &n("flat.length"),
+                FlatLength(side),
                 l,
                 l < 2.0 * r,
-                "(cross-constraint chord flat) a chord must be shorter than the wheel's \
-                 diameter, 2 x wheel radius",
+                Requirement::ChordShorterThanDiameter,
             )?;
             if d > 0.0 && l > 0.0 {
                 let expected = ChordFlat::length_for_depth(r, d);
                 require(
-                    &n("flat.length"),
+                    FlatLength(side),
                     l,
                     (l - expected).abs() <= CHORD_RELATION_TOLERANCE * expected,
-                    "(cross-constraint chord flat) with flat.depth given too, depth and \
-                     length must satisfy the chord relation (l/2)^2 = 2 r d - d^2 to 1e-6; \
-                     give one of them and 0 for the other",
+                    Requirement::ChordRelation(side),
                 )?;
             }
             if d == 0.0 && l > 0.0 {
                 require(
-                    &n("flat.length"),
+                    FlatLength(side),
                     l,
                     ChordFlat::depth_for_length(r, l) <= 0.01,
-                    "(cross-constraint chord flat) the chord of this length is deeper than \
-                     0.01 m, the largest flat depth",
+                    Requirement::ChordDepthLimit,
                 )?;
             }
         }
         require(
-            &n("flat.position"),
+            FlatPosition(side),
             irr.flat_position,
             irr.flat_position.is_finite(),
-            "must be finite",
+            Requirement::Finite,
         )?;
         require(
-            &n("polygon.amplitude"),
+            PolygonAmplitude(side),
             irr.polygon_amplitude,
             irr.polygon_amplitude.is_finite() && irr.polygon_amplitude.abs() <= 0.01,
-            "must be finite and |A| <= 0.01 m",
+            Requirement::PolygonAmplitude,
         )?;
         require(
-            &n("polygon.phase"),
+            PolygonPhase(side),
             irr.polygon_phase,
             irr.polygon_phase.is_finite(),
-            "must be finite",
+            Requirement::Finite,
         )?;
         Ok(())
     }
@@ -473,76 +586,71 @@ impl WheelParameters {
 
 impl Parameters {
     /// Checks every value for physical sense; the error names the first offending
-    /// parameter by its FMI name.
+    /// parameter.
     pub fn validate(&self) -> Result<(), ParameterError> {
-        positive("material.young_modulus", self.young_modulus)?;
-        positive("material.shear_modulus", self.shear_modulus)?;
+        use ParamId::*;
+        positive(YoungModulus, self.young_modulus)?;
+        positive(ShearModulus, self.shear_modulus)?;
         let nu = self.poisson_ratio();
         require(
-            "material.shear_modulus",
+            ShearModulus,
             self.shear_modulus,
             (0.0..0.5).contains(&nu),
-            "cross-constraint Poisson's ratio: E/(2G) - 1 with material.young_modulus must \
-             lie in [0, 0.5), i.e. E/3 < G <= E/2",
+            Requirement::PoissonRatio,
         )?;
-        non_negative("vehicle.coach_mass", self.coach_mass)?;
-        non_negative("vehicle.cg_height", self.coach_cg_height)?;
+        non_negative(CoachMass, self.coach_mass)?;
+        non_negative(CoachCgHeight, self.coach_cg_height)?;
         if let StaticLoads::Given { left, right } = self.static_loads {
-            require(
-                "vehicle.static_load.left",
-                left,
-                left.is_finite(),
-                "must be finite",
-            )?;
-            require(
-                "vehicle.static_load.right",
-                right,
-                right.is_finite(),
-                "must be finite",
-            )?;
+            for (side, load) in [(Side::Left, left), (Side::Right, right)] {
+                require(
+                    StaticLoad(side),
+                    load,
+                    load.is_finite(),
+                    Requirement::Finite,
+                )?;
+            }
         }
-        positive("wheelset.mass", self.wheelset_mass)?;
-        positive("wheelset.roll_inertia", self.wheelset_roll_inertia)?;
-        positive("vehicle.speed", self.speed)?;
-        positive("geometry.a0", self.rolling_circle_half_distance)?;
-        positive("geometry.d_s", self.suspension_half_distance)?;
-        positive("geometry.d_c", self.contact_distance)?;
-        positive("geometry.d_b", self.ballast_half_distance)?;
-        positive("geometry.d_r", self.rail_seat_half_distance)?;
-        positive("geometry.b_s", self.sleeper_height)?;
-        non_negative("suspension.stiffness", self.primary_stiffness)?;
-        non_negative("suspension.damping", self.primary_damping)?;
-        positive("rail.mass", self.rail_mass)?;
-        positive("pad.stiffness", self.pad_stiffness)?;
-        non_negative("pad.damping", self.pad_damping)?;
-        positive("sleeper.mass", self.sleeper_mass)?;
-        positive("sleeper.roll_inertia", self.sleeper_roll_inertia)?;
-        positive("ballast.stiffness", self.ballast_stiffness)?;
-        non_negative("ballast.damping", self.ballast_damping)?;
+        positive(WheelsetMass, self.wheelset_mass)?;
+        positive(WheelsetRollInertia, self.wheelset_roll_inertia)?;
+        positive(Speed, self.speed)?;
+        positive(RollingCircleHalfDistance, self.rolling_circle_half_distance)?;
+        positive(SuspensionHalfDistance, self.suspension_half_distance)?;
+        positive(ContactDistance, self.contact_distance)?;
+        positive(BallastHalfDistance, self.ballast_half_distance)?;
+        positive(RailSeatHalfDistance, self.rail_seat_half_distance)?;
+        positive(SleeperHeight, self.sleeper_height)?;
+        non_negative(PrimaryStiffness, self.primary_stiffness)?;
+        non_negative(PrimaryDamping, self.primary_damping)?;
+        positive(RailMass, self.rail_mass)?;
+        positive(PadStiffness, self.pad_stiffness)?;
+        non_negative(PadDamping, self.pad_damping)?;
+        positive(SleeperMass, self.sleeper_mass)?;
+        positive(SleeperRollInertia, self.sleeper_roll_inertia)?;
+        positive(BallastStiffness, self.ballast_stiffness)?;
+        non_negative(BallastDamping, self.ballast_damping)?;
         require(
-            "track.curve_radius",
+            CurveRadius,
             self.curve_radius,
             self.curve_radius.is_finite() && self.curve_radius >= 10.0,
-            "must be finite and >= 10 m",
+            Requirement::CurveRadius,
         )?;
         require(
-            "track.cant",
+            Cant,
             self.cant,
             self.cant.is_finite() && self.cant.abs() < self.rolling_circle_half_distance,
-            "cross-constraint cant vs gauge: must be finite and |track.cant| < geometry.a0 \
-             (cant angle asin(cant / 2 a0) below 30 degrees)",
+            Requirement::CantVsGauge,
         )?;
-        if self.curve_direction == CurveDirection::Straight && self.cant != 0.0 {
+        if self.curve_direction == self::CurveDirection::Straight && self.cant != 0.0 {
             return Err(ParameterError {
-                name: "track.cant".into(),
+                param: Cant,
                 value: self.cant,
-                requirement: "must be 0 on straight track (track.curve_direction = 0)",
+                requirement: Requirement::ZeroOnStraightTrack,
             });
         }
-        positive("gravity", self.gravity)?;
-        positive("contact.friction_coefficient", self.friction_coefficient)?;
-        self.left.validate("left")?;
-        self.right.validate("right")?;
+        positive(Gravity, self.gravity)?;
+        positive(FrictionCoefficient, self.friction_coefficient)?;
+        self.left.validate(Side::Left)?;
+        self.right.validate(Side::Right)?;
         Ok(())
     }
 

@@ -15,6 +15,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use super::flat::ChordFlat;
+use crate::names::{ParamId, ParamNames, Side};
 
 /// Largest file [`MeasuredProfile::from_file`] reads, bytes (64 MiB: a profile sampled every
 /// 0.01 mrad is ~630 000 rows, ~20 MB).
@@ -70,10 +71,114 @@ pub enum ProfileError {
     /// A constructor argument is out of range.
     #[error("invalid wheel profile parameter {name} = {value}: {message}")]
     InvalidParameter {
-        name: &'static str,
+        name: ProfileParam,
         value: f64,
         message: String,
     },
+}
+
+impl ProfileError {
+    /// The message with the wheel's parameters spelled by `names` (the error concerns the
+    /// wheel on `side`): an argument that is a wheel parameter is named as one.
+    pub fn describe(&self, side: Side, names: &dyn ParamNames) -> String {
+        match self {
+            ProfileError::InvalidParameter {
+                name,
+                value,
+                message,
+            } => match name.wheel_param(side) {
+                Some(id) => format!(
+                    "invalid wheel profile parameter {} = {value}: {message}",
+                    names.name(id)
+                ),
+                None => self.to_string(),
+            },
+            _ => self.to_string(),
+        }
+    }
+}
+
+/// The argument of a profile, flat, trajectory or filter constructor that
+/// [`ProfileError::InvalidParameter`] refuses. `Display`: the argument's name
+/// (`flat.depth`: the `depth` of the `flat` argument).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ProfileParam {
+    /// The wheel's rolling radius.
+    Radius,
+    /// The sample arrays of a measured profile.
+    Samples,
+    /// A sample angle.
+    Angle,
+    /// A radial deviation.
+    Deviation,
+    FlatDepth,
+    FlatLength,
+    FlatPosition,
+    /// The radius of the wheel a chord flat was cut into.
+    FlatRadius,
+    PolygonOrder,
+    PolygonAmplitude,
+    PolygonPhase,
+    /// [`TrajectoryOptions::nodes`](super::trajectory::TrajectoryOptions).
+    TrajectoryNodes,
+    /// [`TrajectoryOptions::oversampling`](super::trajectory::TrajectoryOptions).
+    TrajectoryOversampling,
+    /// The period of a periodic curve.
+    CurvePeriod,
+    /// A value or slope of a periodic curve.
+    CurveValue,
+    /// The contact filter's half-length.
+    ContactHalfLength,
+    /// The contact filter's quadrature points.
+    FilterPoints,
+}
+
+impl ProfileParam {
+    /// The argument's name.
+    pub fn name(self) -> &'static str {
+        use ProfileParam::*;
+        match self {
+            Radius => "radius",
+            Samples => "samples",
+            Angle => "angle",
+            Deviation => "deviation",
+            FlatDepth => "flat.depth",
+            FlatLength => "flat.length",
+            FlatPosition => "flat.position",
+            FlatRadius => "flat.radius",
+            PolygonOrder => "polygon.order",
+            PolygonAmplitude => "polygon.amplitude",
+            PolygonPhase => "polygon.phase",
+            TrajectoryNodes => "trajectory.nodes",
+            TrajectoryOversampling => "trajectory.oversampling",
+            CurvePeriod => "curve.period",
+            CurveValue => "curve.value",
+            ContactHalfLength => "contact.half_length",
+            FilterPoints => "contact.filter_points",
+        }
+    }
+
+    /// The wheel parameter (of the wheel on `side`) the argument is made from, if it is
+    /// one.
+    pub fn wheel_param(self, side: Side) -> Option<ParamId> {
+        use ProfileParam::*;
+        Some(match self {
+            Radius => ParamId::WheelRadius(side),
+            FlatDepth => ParamId::FlatDepth(side),
+            FlatLength => ParamId::FlatLength(side),
+            FlatPosition => ParamId::FlatPosition(side),
+            PolygonOrder => ParamId::PolygonOrder(side),
+            PolygonAmplitude => ParamId::PolygonAmplitude(side),
+            PolygonPhase => ParamId::PolygonPhase(side),
+            _ => return None,
+        })
+    }
+}
+
+impl std::fmt::Display for ProfileParam {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 /// Unit of the first CSV column.
@@ -191,7 +296,7 @@ impl MeasuredProfile {
         };
         if angles.len() != deviations.len() || angles.len() < 2 {
             return Err(invalid(
-                "samples",
+                ProfileParam::Samples,
                 angles.len() as f64,
                 format!(
                     "need at least 2 angles and as many deviations, got {} and {}",
@@ -203,17 +308,21 @@ impl MeasuredProfile {
         for (i, (&a, &d)) in angles.iter().zip(&deviations).enumerate() {
             if !(a.is_finite() && (0.0..TAU).contains(&a)) {
                 return Err(invalid(
-                    "angle",
+                    ProfileParam::Angle,
                     a,
                     format!("sample {i} not in [0, 2 pi) rad"),
                 ));
             }
             if i > 0 && a <= angles[i - 1] {
-                return Err(invalid("angle", a, format!("sample {i} not increasing")));
+                return Err(invalid(
+                    ProfileParam::Angle,
+                    a,
+                    format!("sample {i} not increasing"),
+                ));
             }
             if !(d.is_finite() && d.abs() < MAX_DEVIATION) {
                 return Err(invalid(
-                    "deviation",
+                    ProfileParam::Deviation,
                     d,
                     format!("sample {i} not finite with |deviation| < {MAX_DEVIATION} m"),
                 ));
@@ -689,27 +798,39 @@ impl WheelProfile {
             message: message.to_string(),
         };
         if !(radius.is_finite() && radius > 0.0) {
-            return Err(invalid("radius", radius, "must be finite and > 0 m"));
+            return Err(invalid(
+                ProfileParam::Radius,
+                radius,
+                "must be finite and > 0 m",
+            ));
         }
         let circumference = TAU * radius;
         if let Some(f) = flat {
             if !(f.depth.is_finite() && (0.0..MAX_DEVIATION).contains(&f.depth)) {
-                return Err(invalid("flat.depth", f.depth, "must be in [0, 0.05) m"));
+                return Err(invalid(
+                    ProfileParam::FlatDepth,
+                    f.depth,
+                    "must be in [0, 0.05) m",
+                ));
             }
             if !(f.length.is_finite() && f.length >= 0.0) {
                 return Err(invalid(
-                    "flat.length",
+                    ProfileParam::FlatLength,
                     f.length,
                     "must be finite and >= 0 m",
                 ));
             }
             if !f.position.is_finite() {
-                return Err(invalid("flat.position", f.position, "must be finite (rad)"));
+                return Err(invalid(
+                    ProfileParam::FlatPosition,
+                    f.position,
+                    "must be finite (rad)",
+                ));
             }
             let length = f.effective_length(radius);
             if length >= circumference {
                 return Err(invalid(
-                    "flat.length",
+                    ProfileParam::FlatLength,
                     length,
                     "the flat must be shorter than the wheel's circumference 2 pi r",
                 ));
@@ -717,17 +838,21 @@ impl WheelProfile {
         }
         if let Some(p) = polygon {
             if p.order == 0 {
-                return Err(invalid("polygon.order", 0.0, "must be >= 1"));
+                return Err(invalid(ProfileParam::PolygonOrder, 0.0, "must be >= 1"));
             }
             if !(p.amplitude.is_finite() && p.amplitude.abs() < MAX_DEVIATION) {
                 return Err(invalid(
-                    "polygon.amplitude",
+                    ProfileParam::PolygonAmplitude,
                     p.amplitude,
                     "must be finite with |amplitude| < 0.05 m",
                 ));
             }
             if !p.phase.is_finite() {
-                return Err(invalid("polygon.phase", p.phase, "must be finite (rad)"));
+                return Err(invalid(
+                    ProfileParam::PolygonPhase,
+                    p.phase,
+                    "must be finite (rad)",
+                ));
             }
         }
         Ok(Self {
@@ -745,7 +870,7 @@ impl WheelProfile {
     pub fn with_chord_flat(mut self, flat: ChordFlat) -> Result<Self, ProfileError> {
         if flat.radius() != self.radius {
             return Err(ProfileError::InvalidParameter {
-                name: "flat.radius",
+                name: ProfileParam::FlatRadius,
                 value: flat.radius(),
                 message: format!("a chord flat of the wheel of radius {} m", self.radius),
             });

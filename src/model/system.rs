@@ -17,12 +17,14 @@ use super::creep::{
 };
 use super::flat::{ChordFlat, FlatShape};
 use super::hertz::{hertz_contact, ContactGeometry, HertzContact, HertzError};
-use super::params::{IrregularityInput, ParameterError, Parameters, WheelParameters};
+use super::params::{IrregularityInput, ParameterError, Parameters, Requirement, WheelParameters};
 use super::profile::{MeasuredProfile, Polygon, ProfileError, WheelFlat, WheelProfile};
 use super::trajectory::{
     contact_patch_filter, profile_envelope, PeriodicCurve, DEFAULT_FILTER_POINTS,
 };
-use crate::solver::OdeSystem;
+use crate::coupled::VehicleParameterError;
+use crate::names::{ParamId, ParamNames, RustNames, Setting, Side};
+use crate::solver::{OdeSystem, SolverError};
 
 /// Number of mechanical degrees of freedom.
 pub const DOF: usize = 6;
@@ -44,38 +46,94 @@ pub const Z_S: usize = 4;
 /// Index of the sleeper roll `phi_s`, rad.
 pub const PHI_S: usize = 5;
 
-/// Could not build the model from its parameters.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+/// Could not build the model from its parameters. `Display` names parameters by their
+/// Rust field paths; [`ModelError::describe`] with other names.
+#[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub enum ModelError {
-    #[error(transparent)]
-    Parameter(#[from] ParameterError),
-    #[error("Hertz contact of the {side} wheel: {source}")]
+    Parameter(ParameterError),
     Hertz {
-        side: &'static str,
-        #[source]
+        side: Side,
         source: HertzError,
     },
-    #[error("irregularity of the {side} wheel: {source}")]
     Profile {
-        side: &'static str,
-        #[source]
+        side: Side,
         source: ProfileError,
     },
-    #[error("static equilibrium not found: {0}")]
     Equilibrium(String),
-    #[error(
-        "contact filter of the {side} wheel (contact.irregularity_input = 2): the contact \
-         half-length a = a1 N^(1/3) = {half_length} m at the nominal static load N = {load} N \
-         is not below a quarter of the circumference, {limit} m (cross-constraint contact \
-         patch); use contact.irregularity_input = 1, or a smaller wheel.{side}.hertz.a1"
-    )]
+    /// The contact half-length of the filtered input is not below a quarter turn.
     ContactPatch {
-        side: &'static str,
+        side: Side,
         half_length: f64,
         load: f64,
         limit: f64,
     },
+    /// The integrator could not be made from valid settings (a saved integrator state).
+    Integrator(SolverError),
+    /// A vehicle parameter of the coupled reference ([`crate::coupled`]).
+    Vehicle(VehicleParameterError),
+}
+
+impl From<ParameterError> for ModelError {
+    fn from(e: ParameterError) -> Self {
+        ModelError::Parameter(e)
+    }
+}
+
+impl ModelError {
+    /// The message with parameters and settings spelled by `names`.
+    pub fn describe(&self, names: &dyn ParamNames) -> String {
+        match self {
+            ModelError::Parameter(e) => e.describe(names),
+            ModelError::Hertz { side, source } => format!(
+                "Hertz contact of the {side} wheel: {}",
+                source.describe(*side, names)
+            ),
+            ModelError::Profile { side, source } => format!(
+                "irregularity of the {side} wheel: {}",
+                source.describe(*side, names)
+            ),
+            ModelError::Equilibrium(message) => {
+                format!("static equilibrium not found: {message}")
+            }
+            ModelError::ContactPatch {
+                side,
+                half_length,
+                load,
+                limit,
+            } => format!(
+                "contact filter of the {side} wheel ({}): the contact half-length a = a1 \
+                 N^(1/3) = {half_length} m at the nominal static load N = {load} N is not \
+                 below a quarter of the circumference, {limit} m (cross-constraint contact \
+                 patch); use {}, or a smaller {}",
+                names.setting(Setting::IrregularityInput(
+                    IrregularityInput::FilteredTrajectory
+                )),
+                names.setting(Setting::IrregularityInput(IrregularityInput::Trajectory)),
+                names.name(ParamId::HertzA1(*side)),
+            ),
+            ModelError::Integrator(e) => format!("integrator: {e}"),
+            ModelError::Vehicle(e) => e.to_string(),
+        }
+    }
+}
+
+impl std::fmt::Display for ModelError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.describe(&RustNames))
+    }
+}
+
+impl std::error::Error for ModelError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            ModelError::Hertz { source, .. } => Some(source),
+            ModelError::Profile { source, .. } => Some(source),
+            ModelError::Integrator(e) => Some(e),
+            ModelError::Vehicle(e) => Some(e),
+            _ => None,
+        }
+    }
 }
 
 /// Everything about one wheel that stays constant during a run, precomputed.
@@ -481,7 +539,7 @@ enum MeasuredSource<'a> {
 fn load_profile(
     wheel: &WheelParameters,
     i: usize,
-    side: &'static str,
+    side: Side,
     source: MeasuredSource,
 ) -> Result<WheelProfile, ModelError> {
     let irr = &wheel.irregularity;
@@ -540,7 +598,7 @@ fn contact_input_curve(
     profile: &WheelProfile,
     hertz: &HertzContact,
     nominal_load: f64,
-    side: &'static str,
+    side: Side,
 ) -> Result<Option<Arc<PeriodicCurve>>, ModelError> {
     let err = |source| ModelError::Profile { side, source };
     if p.irregularity_input == IrregularityInput::RawDeviation || profile.is_round() {
@@ -570,7 +628,7 @@ fn contact_input_curve(
 
 impl Wheel {
     fn new(p: &Parameters, i: usize, source: MeasuredSource) -> Result<Self, ModelError> {
-        let (side, sign) = [("left", 1.0), ("right", -1.0)][i];
+        let (side, sign) = [(Side::Left, 1.0), (Side::Right, -1.0)][i];
         let wheel = p.wheel(i);
         let hertz = match wheel.hertz_override {
             Some(h) => h,
@@ -689,9 +747,9 @@ impl WheelsetTrack {
     pub fn set_speed(&mut self, t: f64, speed: f64) -> Result<(), ParameterError> {
         if !(speed.is_finite() && speed > 0.0) {
             return Err(ParameterError {
-                name: "vehicle.speed".into(),
+                param: ParamId::Speed,
                 value: speed,
-                requirement: "must be finite and > 0",
+                requirement: Requirement::Positive,
             });
         }
         self.distance_at_reference = self.distance_rolled(t);

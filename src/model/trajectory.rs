@@ -32,7 +32,7 @@
 
 use std::f64::consts::{PI, TAU};
 
-use super::profile::{ProfileError, WheelProfile, MAX_DEVIATION};
+use super::profile::{ProfileError, ProfileParam, WheelProfile, MAX_DEVIATION};
 
 /// Default number of trajectory nodes per wheel revolution: 4096, a node every 0.66 mm along
 /// the tread of a 0.43 m wheel, a tenth of a typical contact length (docs/wheel_trajectory.md
@@ -103,21 +103,21 @@ impl TrajectoryOptions {
         };
         if !(MIN_NODES..=MAX_NODES).contains(&self.nodes) {
             return Err(invalid(
-                "trajectory.nodes",
+                ProfileParam::TrajectoryNodes,
                 self.nodes,
                 format!("must be in [{MIN_NODES}, {MAX_NODES}]"),
             ));
         }
         if !(1..=MAX_OVERSAMPLING).contains(&self.oversampling) {
             return Err(invalid(
-                "trajectory.oversampling",
+                ProfileParam::TrajectoryOversampling,
                 self.oversampling,
                 format!("must be in [1, {MAX_OVERSAMPLING}]"),
             ));
         }
         if self.nodes * self.oversampling > MAX_SEARCH_POINTS {
             return Err(invalid(
-                "trajectory.oversampling",
+                ProfileParam::TrajectoryOversampling,
                 self.oversampling,
                 format!("nodes x oversampling must not exceed {MAX_SEARCH_POINTS}"),
             ));
@@ -171,7 +171,7 @@ impl PeriodicCurve {
     ) -> Result<Self, ProfileError> {
         if !(period.is_finite() && period > 0.0) {
             return Err(ProfileError::InvalidParameter {
-                name: "curve.period",
+                name: ProfileParam::CurvePeriod,
                 value: period,
                 message: "must be finite and > 0 m".to_string(),
             });
@@ -188,7 +188,7 @@ impl PeriodicCurve {
             let (value, slope) = f(s);
             if !(value.is_finite() && slope.is_finite()) {
                 return Err(ProfileError::InvalidParameter {
-                    name: "curve.value",
+                    name: ProfileParam::CurveValue,
                     value: if value.is_finite() { slope } else { value },
                     message: format!("value {value} or slope {slope} at s = {s} m is not finite"),
                 });
@@ -715,7 +715,7 @@ pub fn rolling_envelope<F: FnMut(f64) -> f64>(
 ) -> Result<Trajectory, ProfileError> {
     if !(radius.is_finite() && radius > 0.0) {
         return Err(ProfileError::InvalidParameter {
-            name: "radius",
+            name: ProfileParam::Radius,
             value: radius,
             message: "must be finite and > 0 m".to_string(),
         });
@@ -731,7 +731,7 @@ pub fn rolling_envelope<F: FnMut(f64) -> f64>(
         let eps = deviation(theta);
         if !(eps.is_finite() && eps.abs() < bound) {
             return Err(ProfileError::InvalidParameter {
-                name: "deviation",
+                name: ProfileParam::Deviation,
                 value: eps,
                 message: format!(
                     "at wheel angle {theta} rad: must be finite with |deviation| < {bound} m"
@@ -868,7 +868,7 @@ pub fn rolling_envelope<F: FnMut(f64) -> f64>(
         if !(node.value.is_finite() && node.slope_left.is_finite() && node.slope_right.is_finite())
         {
             return Err(ProfileError::InvalidParameter {
-                name: "deviation",
+                name: ProfileParam::Deviation,
                 value: node.value,
                 message: format!(
                     "the trajectory at wheel angle {} rad is not finite (is the deviation \
@@ -917,7 +917,7 @@ pub fn contact_patch_filter(
     let period = curve.period();
     if !(half_length.is_finite() && half_length > 0.0 && half_length < 0.25 * period) {
         return Err(ProfileError::InvalidParameter {
-            name: "contact.half_length",
+            name: ProfileParam::ContactHalfLength,
             value: half_length,
             message: format!(
                 "must be finite, > 0 and < {} m (a quarter turn)",
@@ -927,7 +927,7 @@ pub fn contact_patch_filter(
     }
     if !(2..=MAX_FILTER_POINTS).contains(&points) {
         return Err(ProfileError::InvalidParameter {
-            name: "contact.filter_points",
+            name: ProfileParam::FilterPoints,
             value: points as f64,
             message: format!("must be in [2, {MAX_FILTER_POINTS}]"),
         });

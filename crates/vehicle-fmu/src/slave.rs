@@ -12,7 +12,9 @@
 use std::path::PathBuf;
 
 use fmi2_export::slave::*;
-use wheelrail::coupled::{VehicleDynamics, VehicleParameters, VehicleState, PHI_B, Z_B, Z_C};
+use wheelrail::coupled::{
+    VehicleDynamics, VehicleParamId, VehicleParameters, VehicleState, PHI_B, Z_B, Z_C,
+};
 use wheelrail::solver::Rk4;
 
 const MANCHESTER: &str =
@@ -81,29 +83,29 @@ macro_rules! state {
 #[rustfmt::skip]
 fn declare(t: &mut Rows<VehicleSlave>) {
     t.real(1, "coach.mass", "Car body share m_c carried by this wheelset (a quarter of 32 000 kg).")
-        .parameter().unit("kg").range(10.0, 100000.0).source(MANCHESTER)
+        .parameter().tag(VehicleParamId::CoachMass.key()).unit("kg").range(10.0, 100000.0).source(MANCHESTER)
         .access(parameter!(parameters.coach_mass));
     t.real(2, "bogie.mass", "Bogie frame share m_b (half of 2615 kg).")
-        .parameter().unit("kg").range(10.0, 100000.0).source(MANCHESTER)
+        .parameter().tag(VehicleParamId::BogieMass.key()).unit("kg").range(10.0, 100000.0).source(MANCHESTER)
         .access(parameter!(parameters.bogie_mass));
     t.real(3, "bogie.roll_inertia", "Bogie frame share roll inertia I_b (half of 1722 kg m^2).")
-        .parameter().unit("kg.m2").range(1.0, 100000.0).source(MANCHESTER)
+        .parameter().tag(VehicleParamId::BogieRollInertia.key()).unit("kg.m2").range(1.0, 100000.0).source(MANCHESTER)
         .access(parameter!(parameters.bogie_roll_inertia));
     t.real(4, "secondary.stiffness", "Secondary vertical stiffness k_2 per side (half of 430 kN/m).")
-        .parameter().unit("N/m").range(1000.0, 100000000.0).source(MANCHESTER)
+        .parameter().tag(VehicleParamId::SecondaryStiffness.key()).unit("N/m").range(1000.0, 100000000.0).source(MANCHESTER)
         .access(parameter!(parameters.secondary_stiffness));
     t.real(5, "secondary.damping", "Secondary vertical damping c_2 per side (half of 20 kN s/m).")
-        .parameter().unit("N.s/m").range(0.0, 100000.0).source(MANCHESTER)
+        .parameter().tag(VehicleParamId::SecondaryDamping.key()).unit("N.s/m").range(0.0, 100000.0).source(MANCHESTER)
         .access(parameter!(parameters.secondary_damping));
     t.real(6, "secondary.d_2", "Half distance between the secondary springs.")
-        .parameter().unit("m").range(0.1, 3.0)
+        .parameter().tag(VehicleParamId::SecondaryHalfDistance.key()).unit("m").range(0.1, 3.0)
         .source("assumed: a typical passenger bogie's secondary spring half-spacing (not in the vertical data of Iwnicki 1998 used here)")
         .access(parameter!(parameters.secondary_half_distance));
     t.real(7, "primary.d_s", "Half distance between the primary suspensions: must equal WheelRail's geometry.d_s.")
-        .parameter().unit("m").range(0.1, 3.0).source("seed Table 1 (WheelRail)")
+        .parameter().tag(VehicleParamId::PrimaryHalfDistance.key()).unit("m").range(0.1, 3.0).source("seed Table 1 (WheelRail)")
         .access(parameter!(parameters.primary_half_distance));
     t.real(8, "gravity", "Gravitational acceleration on the vehicle.")
-        .parameter().unit("m/s2").range(0.1, 100.0).source("ISO 80000-3")
+        .parameter().tag(VehicleParamId::Gravity.key()).unit("m/s2").range(0.1, 100.0).source("ISO 80000-3")
         .access(parameter!(parameters.gravity));
     t.real(9, "solver.rk4_step", "RK4 internal step; the last step before a communication point is shortened.")
         .parameter().unit("s").range(1e-07, 0.001).source("WheelRail's default")
@@ -293,7 +295,7 @@ impl CoSimSlave for VehicleSlave {
     fn exit_initialization_mode(&mut self, _log: &mut dyn Log) -> Result<(), SlaveError> {
         self.parameters
             .validate()
-            .map_err(|e| SlaveError::new(e.to_string()))?;
+            .map_err(|e| SlaveError::new(e.describe(&variable_name)))?;
         Rk4::new(self.rk4_step).map_err(|e| SlaveError::new(format!("solver.rk4_step: {e}")))?;
         self.rest();
         self.initialized = true;
@@ -353,9 +355,50 @@ impl CoSimSlave for VehicleSlave {
     }
 }
 
+/// The variable that sets vehicle parameter `id` (the row tagged with its key; the Rust
+/// name should no row be, which the tests rule out).
+fn variable_name(id: VehicleParamId) -> String {
+    TABLE
+        .by_tag(id.key())
+        .map_or_else(|| id.to_string(), |row| row.meta.name.to_string())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Every vehicle parameter the model can refuse is set by exactly one parameter row,
+    /// and the refusal names that row's variable.
+    #[test]
+    fn every_vehicle_parameter_id_names_exactly_one_row() {
+        for id in VehicleParamId::ALL {
+            let rows: Vec<_> = TABLE
+                .rows()
+                .iter()
+                .filter(|r| r.tag == Some(id.key()))
+                .collect();
+            assert_eq!(rows.len(), 1, "{id}");
+            assert_eq!(rows[0].meta.causality, Causality::Parameter, "{id}");
+            assert_ne!(rows[0].meta.name, id.to_string());
+        }
+        assert!(TABLE
+            .rows()
+            .iter()
+            .filter_map(|r| r.tag)
+            .all(|tag| VehicleParamId::from_key(tag).is_some()));
+        let mut p = VehicleParameters::default();
+        p.secondary_half_distance = 0.0;
+        let e = p.validate().unwrap_err();
+        assert!(
+            e.describe(&variable_name)
+                .starts_with("vehicle parameter secondary.d_2 = 0: "),
+            "{}",
+            e.describe(&variable_name)
+        );
+        assert!(e
+            .to_string()
+            .contains("VehicleParameters::secondary_half_distance"));
+    }
 
     fn vr(name: &str) -> u32 {
         TABLE.by_name(name).expect(name).meta.value_reference

@@ -52,6 +52,7 @@ impl<S: 'static> Rows<S> {
                 source: "",
             },
             access,
+            tag: None,
         });
         Decl {
             row: self.rows.last_mut().expect("just pushed"),
@@ -216,6 +217,14 @@ impl<S: 'static, K> Decl<'_, S, K> {
     /// Where the default value comes from (documentation page).
     pub fn source(self, source: &'static str) -> Self {
         self.row.meta.source = source;
+        self
+    }
+    /// The model's own key for this row, opaque to the layer ([`Variable::tag`]; found
+    /// again with [`Table::by_tag`](super::Table::by_tag)): e.g. the id of the model
+    /// parameter the row sets, so that the model's errors, which name that id, can be
+    /// reported with the variable's name. Two rows of a table may not share a tag.
+    pub fn tag(self, tag: u32) -> Self {
+        self.row.tag = Some(tag);
         self
     }
     /// For an output: the value references of the inputs it depends on directly.

@@ -37,7 +37,7 @@
 //! `max_output_derivative_order` 1, none when 0 (and no higher order); `input_rate` only on Real inputs,
 //! all of them exactly when the model declares `can_interpolate_inputs`; a String start
 //! value declared exactly where FMI 2.0 requires one and equal to the default instance's
-//! value; internal state fields with unique names.
+//! value; internal state fields with unique names; unique [`Decl::tag`]s.
 
 use std::sync::OnceLock;
 
@@ -96,6 +96,9 @@ pub enum Access<S: 'static> {
 pub struct Variable<S: 'static> {
     pub meta: ScalarVariable,
     pub access: Access<S>,
+    /// The model's own key for the row ([`Decl::tag`]), opaque to this crate: e.g. the id
+    /// by which the model's errors name what the row sets. Unique within a table.
+    pub tag: Option<u32>,
 }
 
 /// Why the layer reads a row (see [`CoSimSlave::prepare`]).
@@ -405,6 +408,17 @@ impl<S: CoSimSlave> Table<S> {
                 self.header.max_output_derivative_order
             ));
         }
+        let mut tags = std::collections::HashMap::new();
+        for row in &rows {
+            if let Some(tag) = row.tag {
+                if let Some(first) = tags.insert(tag, row.meta.name) {
+                    problems.push(format!(
+                        "tag {tag} is declared on both {first:?} and {:?}",
+                        row.meta.name
+                    ));
+                }
+            }
+        }
         let mut names = std::collections::HashSet::new();
         for field in &fields {
             let name = field.name();
@@ -536,6 +550,11 @@ impl<S: CoSimSlave> Table<S> {
     /// The row named `name`.
     pub fn by_name(&'static self, name: &str) -> Option<&'static Variable<S>> {
         self.rows().iter().find(|r| r.meta.name == name)
+    }
+
+    /// The row declared with [`Decl::tag`] `tag`.
+    pub fn by_tag(&'static self, tag: u32) -> Option<&'static Variable<S>> {
+        self.rows().iter().find(|r| r.tag == Some(tag))
     }
 
     /// The row with value reference `vr`, or [`AccessError::UnknownValueReference`].

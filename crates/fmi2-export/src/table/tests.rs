@@ -39,6 +39,7 @@ fn valid(t: &mut Rows<T>) {
         .parameter()
         .range(0.0, 10.0)
         .source("test")
+        .tag(7)
         .access((
             |s| s.gain,
             |s, v| {
@@ -198,6 +199,16 @@ fn duplicate_name(t: &mut Rows<T>) {
 }
 static DUPLICATE_NAME: Table<T> = Table::new(HEADER, duplicate_name);
 
+fn duplicate_tag(t: &mut Rows<T>) {
+    valid(t);
+    t.real(30, "other_gain", "")
+        .output()
+        .tag(7)
+        .get(|s| s.gain)
+        .rate(|_| 0.0);
+}
+static DUPLICATE_TAG: Table<T> = Table::new(HEADER, duplicate_tag);
+
 fn start_outside_range(t: &mut Rows<T>) {
     valid(t);
     // The default instance's gain is 2.
@@ -239,6 +250,18 @@ fn construction_refuses_duplicate_value_references_and_names() {
     assert!(m.contains("value reference 1 is not unique"), "{m}");
     let m = build_failure(&DUPLICATE_NAME);
     assert!(m.contains("variable name \"gain\" is not unique"), "{m}");
+}
+
+/// A tag finds its row (and no other number does); two rows with one tag are refused.
+#[test]
+fn tags_find_their_row_and_are_unique() {
+    assert_eq!(TABLE.by_tag(7).map(|r| r.meta.name), Some("gain"));
+    assert!((0..7).chain(8..100).all(|k| TABLE.by_tag(k).is_none()));
+    let m = build_failure(&DUPLICATE_TAG);
+    assert!(
+        m.contains("tag 7 is declared on both \"gain\" and \"other_gain\""),
+        "{m}"
+    );
 }
 
 #[test]

@@ -11,7 +11,7 @@
 //! Files: `rows.rs` (the table), this file (configuration and the slave), `parameter_sets.rs`
 //! (the seed's parameter set, derived from the table), `stability.rs`
 //! (the RK4 stability policy and the step-limit message), `state.rs` (the simulation
-//! block of the serialized state).
+//! block of the serialized state), `errors.rs` (the model's errors named by the variables).
 
 use std::path::PathBuf;
 
@@ -23,6 +23,7 @@ use wheelrail::model::system::{Inputs, STATES};
 use wheelrail::simulation::{Simulation, SolverSettings};
 use wheelrail::solver::SolverError;
 
+pub mod errors;
 mod model_exchange;
 pub mod parameter_sets;
 mod rows;
@@ -206,7 +207,8 @@ impl WheelRailSlave {
     fn set_speed(&mut self, v: f64) -> Result<(), String> {
         self.config.parameters.speed = v;
         if let Some(sim) = self.simulation.as_mut() {
-            sim.set_speed(v).map_err(|e| e.to_string())?;
+            sim.set_speed(v)
+                .map_err(|e| errors::model_error_message(&e))?;
         }
         self.cached = None;
         Ok(())
@@ -245,7 +247,7 @@ impl WheelRailSlave {
                 self.start_time,
                 self.inputs,
             )
-            .map_err(|e| SlaveError::new(e.to_string()))?;
+            .map_err(|e| SlaveError::new(errors::model_error_message(&e)))?;
             self.simulation = Some(sim);
             self.cached = None;
         }

@@ -14,6 +14,9 @@ use wheelrail::model::flat::FlatShape;
 use wheelrail::model::params::{CouplingMode, CurveDirection, IrregularityInput, StaticLoads};
 use wheelrail::simulation::IntegratorKind;
 
+use wheelrail::names::{ParamId, Side};
+
+use super::errors::ModelParam;
 use super::{vr, WheelRailSlave, DEFAULT_PROFILE_FILES};
 
 /// WheelRail's table (rows in static storage: nothing stays behind when an importer
@@ -110,43 +113,43 @@ macro_rules! wheel_rows {
     ($t:ident, $i:literal, $w:ident, $side:literal, $base:literal) => {
         $t.real($base, concat!("wheel.", $side, ".radius"),
             "Nominal rolling radius r of the wheel (seed: r). Sets Hertz curvature, circumference and creepages.")
-            .parameter().unit("m").range(0.1, 2.0)
+            .parameter().model_param(ParamId::WheelRadius(Side::BOTH[$i])).unit("m").range(0.1, 2.0)
             .source("Shock and Vibration 2019, art. 2015465, Table 1 (840 mm metro wheel)")
             .access(config!(parameters.$w.rolling_radius));
         $t.real($base + 1, concat!("wheel.", $side, ".transverse_radius"),
             "Transverse radius of the wheel tread; 0 = infinite (conical tread).")
-            .parameter().unit("m").range(0.0, 1e6)
+            .parameter().model_param(ParamId::TransverseRadius(Side::BOTH[$i])).unit("m").range(0.0, 1e6)
             .source("new conical tread (docs/parameters.md, section 1)")
             .get(|s| { let r = s.config.parameters.$w.transverse_radius; if r.is_finite() { r } else { 0.0 } })
             .set(|s, v| s.set_fixed(|c| c.parameters.$w.transverse_radius = if v == 0.0 { f64::INFINITY } else { v }));
         $t.real($base + 2, concat!("wheel.", $side, ".rail_crown_radius"),
             "Transverse (crown) radius of the rail head under this wheel.")
-            .parameter().unit("m").range(0.01, 1e6)
+            .parameter().model_param(ParamId::RailCrownRadius(Side::BOTH[$i])).unit("m").range(0.01, 1e6)
             .source("EN 13674-1, 60E1 (UIC 60) and 54E1 rail heads: crown radius R300")
             .access(config!(parameters.$w.rail_crown_radius));
         $t.real($base + 3, concat!("wheel.", $side, ".contact_angle"),
             "Contact angle; gives the spin creepage sin(angle)/r. A large angle's spin creep moment can lift a wheel off (lift-off constraint, docs/parameters.md section 4).")
-            .parameter().unit("rad").range(-1.2, 1.2).source("default 0 (tread contact)")
+            .parameter().model_param(ParamId::ContactAngle(Side::BOTH[$i])).unit("rad").range(-1.2, 1.2).source("default 0 (tread contact)")
             .access(config!(parameters.$w.contact_angle));
         $t.real($base + 4, concat!("wheel.", $side, ".hertz.K_H"),
             "Override of the Hertz constant K_H (seed eq. 1); 0 = computed from the radii, E and nu. Used only when hertz.a1 and hertz.b1 are set too (all three > 0).")
-            .parameter().unit("N/m1.5").range(0.0, 1e13).source("default 0 (computed)")
+            .parameter().model_param(ParamId::HertzKH(Side::BOTH[$i])).unit("N/m1.5").range(0.0, 1e13).source("default 0 (computed)")
             .access(config!(hertz_override[$i][0]));
         $t.real($base + 5, concat!("wheel.", $side, ".hertz.a1"),
             "Override of the longitudinal semi-axis at 1 N (seed: a_L/a_R), a = a1 N^(1/3); 0 = computed. Used only with hertz.K_H and hertz.b1.")
-            .parameter().unit("m/N(1/3)").range(0.0, 1e-2).source("default 0 (computed)")
+            .parameter().model_param(ParamId::HertzA1(Side::BOTH[$i])).unit("m/N(1/3)").range(0.0, 1e-2).source("default 0 (computed)")
             .access(config!(hertz_override[$i][1]));
         $t.real($base + 6, concat!("wheel.", $side, ".hertz.b1"),
             "Override of the lateral semi-axis at 1 N (seed: b_L/b_R), b = b1 N^(1/3); 0 = computed. Used only with hertz.K_H and hertz.a1.")
-            .parameter().unit("m/N(1/3)").range(0.0, 1e-2).source("default 0 (computed)")
+            .parameter().model_param(ParamId::HertzB1(Side::BOTH[$i])).unit("m/N(1/3)").range(0.0, 1e-2).source("default 0 (computed)")
             .access(config!(hertz_override[$i][2]));
         $t.real($base + 10, concat!("wheel.", $side, ".flat.depth"),
             "Depth of the wheel flat (shape: flat.shape). Rounded: 0 = none. Chord: 0 = from flat.length by (l/2)^2 = 2 r d - d^2 (both 0: none).")
-            .parameter().unit("m").range(0.0, 0.01).source("default 0")
+            .parameter().model_param(ParamId::FlatDepth(Side::BOTH[$i])).unit("m").range(0.0, 0.01).source("default 0")
             .access(config!(parameters.$w.irregularity.flat_depth));
         $t.real($base + 11, concat!("wheel.", $side, ".flat.length"),
             "Length of the flat. Rounded: 0 = sqrt(16 r d) (flat worn round). Chord: the chord, 0 = from flat.depth; with both given they must satisfy (l/2)^2 = 2 r d - d^2 to 1e-6. Flat length constraint: shorter than half the circumference, pi x wheel radius. Chord flat constraint: a chord is shorter than the diameter, 2 x wheel radius, at most 0.01 m deep, and with flat.depth given too must satisfy the chord relation.")
-            .parameter().unit("m").range(0.0, 1.0)
+            .parameter().model_param(ParamId::FlatLength(Side::BOTH[$i])).unit("m").range(0.0, 1.0)
             .source("docs/parameters.md, section 3 (flat worn round after forming); chord of the wheel circle (docs/wheel_trajectory.md, section 2.1)")
             .access(config!(parameters.$w.irregularity.flat_length));
         $t.integer($base + 17, concat!("wheel.", $side, ".flat.shape"),
@@ -156,19 +159,19 @@ macro_rules! wheel_rows {
             .set(|s, v| s.set_fixed(|c| c.parameters.$w.irregularity.flat_shape = FlatShape::from_code(v).unwrap_or_default()));
         $t.real($base + 12, concat!("wheel.", $side, ".flat.position"),
             "Angle of the flat's centre from the contact point at the start.")
-            .parameter().unit("rad").range(-100.0, 100.0).source("default 0")
+            .parameter().model_param(ParamId::FlatPosition(Side::BOTH[$i])).unit("rad").range(-100.0, 100.0).source("default 0")
             .access(config!(parameters.$w.irregularity.flat_position));
         $t.integer($base + 13, concat!("wheel.", $side, ".polygon.order"),
             "Order (lobes) of a polygonal out-of-roundness; 0 = none.")
-            .parameter().range(0, 100).source("default 0")
+            .parameter().model_param(ParamId::PolygonOrder(Side::BOTH[$i])).range(0, 100).source("default 0")
             .get(|s| s.config.parameters.$w.irregularity.polygon_order as i32)
             .set(|s, v| s.set_fixed(|c| c.parameters.$w.irregularity.polygon_order = v as u32));
         $t.real($base + 14, concat!("wheel.", $side, ".polygon.amplitude"),
             "Radial amplitude of the polygon: eps = A cos(n theta - phase).")
-            .parameter().unit("m").range(-0.01, 0.01).source("default 0")
+            .parameter().model_param(ParamId::PolygonAmplitude(Side::BOTH[$i])).unit("m").range(-0.01, 0.01).source("default 0")
             .access(config!(parameters.$w.irregularity.polygon_amplitude));
         $t.real($base + 15, concat!("wheel.", $side, ".polygon.phase"), "Phase of the polygon.")
-            .parameter().unit("rad").range(-100.0, 100.0).source("default 0")
+            .parameter().model_param(ParamId::PolygonPhase(Side::BOTH[$i])).unit("rad").range(-100.0, 100.0).source("default 0")
             .access(config!(parameters.$w.irregularity.polygon_phase));
         $t.string($base + 16, concat!("wheel.", $side, ".profile_file"),
             "Measured/synthetic profile CSV (angle_rad|angle_deg|arc_length_m, deviation_m), relative to the FMU's resources/ or absolute; \"\" = none.")
@@ -231,15 +234,15 @@ fn declare(t: &mut Rows<WheelRailSlave>) {
 
     // ---------------------------------------------------------------- parameters
     t.real(1, "vehicle.speed", "Forward speed v (seed: v). Tunable: may change between steps; the distance rolled stays continuous. The creep damping of the roll grows as 1/v: the RK4 stability constraint (see solver.rk4_step) bounds the speed from below for a given step (0.013 m/s at the default 1e-5 s).")
-        .tunable().unit("m/s").range(0.1, 40.0)
+        .tunable().model_param(ParamId::Speed).unit("m/s").range(0.1, 40.0)
         .source("Barcelona metro service speed, 50 km/h (docs/parameters.md, section 1)")
         .get(|s| s.config.parameters.speed)
         .set(|s, v| s.set_speed(v));
     t.real(2, "vehicle.coach_mass", "Coach mass M_c (seed Table 1); a wheelset carries M_c/4.")
-        .parameter().unit("kg").range(0.0, 1e6).source("seed Table 1")
+        .parameter().model_param(ParamId::CoachMass).unit("kg").range(0.0, 1e6).source("seed Table 1")
         .access(config!(parameters.coach_mass));
     t.real(3, "vehicle.cg_height", "Height of the coach's centre of gravity above the rail (quasi-static load transfer in the curve).")
-        .parameter().unit("m").range(0.0, 5.0)
+        .parameter().model_param(ParamId::CoachCgHeight).unit("m").range(0.0, 5.0)
         .source("assumed typical coach value; the seed gives none (docs/parameters.md, section 1)")
         .access(config!(parameters.coach_cg_height));
     t.integer(4, "vehicle.static_load_mode", "0: static loads F_A, F_B from the coach with the curve's load transfer; 1: given by vehicle.static_load.left/right.")
@@ -248,82 +251,82 @@ fn declare(t: &mut Rows<WheelRailSlave>) {
         .set(|s, v| s.set_fixed(|c| c.parameters.static_loads = if v == 1 {
             StaticLoads::Given { left: 0.0, right: 0.0 } } else { StaticLoads::FromCoach }));
     t.real(5, "vehicle.static_load.left", "Static load F_A on the left suspension when static_load_mode = 1 (seed: F_A), downward positive. Lift-off constraint: the static equilibrium must keep both wheels on the rails; loads that lift a wheel off are refused at initialization.")
-        .parameter().unit("N").range(-1e7, 1e7).source("user")
+        .parameter().model_param(ParamId::StaticLoad(Side::Left)).unit("N").range(-1e7, 1e7).source("user")
         .access(config!(given_static_loads[0]));
     t.real(6, "vehicle.static_load.right", "Static load F_B on the right suspension when static_load_mode = 1 (seed: F_B), downward positive. Lift-off constraint as for vehicle.static_load.left.")
-        .parameter().unit("N").range(-1e7, 1e7).source("user")
+        .parameter().model_param(ParamId::StaticLoad(Side::Right)).unit("N").range(-1e7, 1e7).source("user")
         .access(config!(given_static_loads[1]));
     t.real(10, "wheelset.mass", "Wheelset mass: 2 x the seed's M_w = 600 kg, which each per-wheel equation carries (docs/model.md, section 7).")
-        .parameter().unit("kg").range(1.0, 1e5).source("seed Table 1 (x2)")
+        .parameter().model_param(ParamId::WheelsetMass).unit("kg").range(1.0, 1e5).source("seed Table 1 (x2)")
         .access(config!(parameters.wheelset_mass));
     t.real(11, "wheelset.roll_inertia", "Wheelset roll inertia I_wx (seed Table 1).")
-        .parameter().unit("kg.m2").range(100.0, 1e5).source("seed Table 1")
+        .parameter().model_param(ParamId::WheelsetRollInertia).unit("kg.m2").range(100.0, 1e5).source("seed Table 1")
         .access(config!(parameters.wheelset_roll_inertia));
     t.real(20, "geometry.a0", "Half distance a_0 between the rolling circles (seed Table 1); sets the cant angle asin(cant/2a0).")
-        .parameter().unit("m").range(0.5, 2.0).source("seed Table 1")
+        .parameter().model_param(ParamId::RollingCircleHalfDistance).unit("m").range(0.5, 2.0).source("seed Table 1")
         .access(config!(parameters.rolling_circle_half_distance));
     t.real(21, "geometry.d_s", "Half distance d_s between the primary suspensions (seed Table 1).")
-        .parameter().unit("m").range(0.1, 3.0).source("seed Table 1")
+        .parameter().model_param(ParamId::SuspensionHalfDistance).unit("m").range(0.1, 3.0).source("seed Table 1")
         .access(config!(parameters.suspension_half_distance));
     t.real(22, "geometry.d_c", "Distance d_c between the contact points (seed Table 1); contacts at +-d_c/2.")
-        .parameter().unit("m").range(0.1, 3.0).source("seed Table 1")
+        .parameter().model_param(ParamId::ContactDistance).unit("m").range(0.1, 3.0).source("seed Table 1")
         .access(config!(parameters.contact_distance));
     t.real(23, "geometry.d_b", "Half distance d_b between the ballast supports (seed Table 1).")
-        .parameter().unit("m").range(0.05, 3.0).source("seed Table 1")
+        .parameter().model_param(ParamId::BallastHalfDistance).unit("m").range(0.05, 3.0).source("seed Table 1")
         .access(config!(parameters.ballast_half_distance));
     t.real(24, "geometry.d_r", "Half distance d_r between the rail seats (seed Table 1).")
-        .parameter().unit("m").range(0.05, 3.0).source("seed Table 1")
+        .parameter().model_param(ParamId::RailSeatHalfDistance).unit("m").range(0.05, 3.0).source("seed Table 1")
         .access(config!(parameters.rail_seat_half_distance));
     t.real(25, "geometry.b_s", "Sleeper height b_s (seed Table 1, fig. 3). Documented only: no equation uses it.")
-        .parameter().unit("m").range(0.01, 1.0).source("seed Table 1")
+        .parameter().model_param(ParamId::SleeperHeight).unit("m").range(0.01, 1.0).source("seed Table 1")
         .access(config!(parameters.sleeper_height));
     t.real(30, "material.young_modulus", "Young's modulus E of wheel and rail (seed Table 1). With G it must give Poisson's ratio E/(2G) - 1 in [0, 0.5).")
-        .parameter().unit("Pa").range(1.6e11, 2.35e11).source("seed Table 1")
+        .parameter().model_param(ParamId::YoungModulus).unit("Pa").range(1.6e11, 2.35e11).source("seed Table 1")
         .access(config!(parameters.young_modulus));
     t.real(31, "material.shear_modulus", "Shear modulus G (seed Table 1); scales the creep forces. Cross-constraint Poisson's ratio: nu = E/(2G) - 1 must lie in [0, 0.5), i.e. E/3 < G <= E/2.")
-        .parameter().unit("Pa").range(7.1e10, 1.05e11).source("seed Table 1")
+        .parameter().model_param(ParamId::ShearModulus).unit("Pa").range(7.1e10, 1.05e11).source("seed Table 1")
         .access(config!(parameters.shear_modulus));
     t.real(32, "gravity", "Gravitational acceleration g.")
-        .parameter().unit("m/s2").range(5.0, 20.0).source("ISO 80000-3 standard gravity")
+        .parameter().model_param(ParamId::Gravity).unit("m/s2").range(5.0, 20.0).source("ISO 80000-3 standard gravity")
         .access(config!(parameters.gravity));
     t.real(40, "suspension.stiffness", "Primary suspension stiffness k_cz per wheel (seed: k_cz).")
-        .parameter().unit("N/m").range(0.0, 1e10).source("Shock and Vibration 2019, art. 2015465, Table 1")
+        .parameter().model_param(ParamId::PrimaryStiffness).unit("N/m").range(0.0, 1e10).source("Shock and Vibration 2019, art. 2015465, Table 1")
         .access(config!(parameters.primary_stiffness));
     t.real(41, "suspension.damping", "Primary suspension damping c_cz per wheel (seed: c_cz).")
-        .parameter().unit("N.s/m").range(0.0, 1e6).source("Shock and Vibration 2019, art. 2015465, Table 1")
+        .parameter().model_param(ParamId::PrimaryDamping).unit("N.s/m").range(0.0, 1e6).source("Shock and Vibration 2019, art. 2015465, Table 1")
         .access(config!(parameters.primary_damping));
     t.real(50, "rail.mass", "Effective mass of each rail M_r (seed: M_rL, M_rR).")
-        .parameter().unit("kg").range(1.0, 1e4)
+        .parameter().model_param(ParamId::RailMass).unit("kg").range(1.0, 1e4)
         .source("beam on elastic foundation, UIC 60 rail (docs/parameters.md, section 1)")
         .access(config!(parameters.rail_mass));
     t.real(51, "pad.stiffness", "Rail pad stiffness k_rz (seed: k_rz).")
-        .parameter().unit("N/m").range(1e5, 1e11).source("Zhai, Wang, Lin, JSV 270 (2004)")
+        .parameter().model_param(ParamId::PadStiffness).unit("N/m").range(1e5, 1e11).source("Zhai, Wang, Lin, JSV 270 (2004)")
         .access(config!(parameters.pad_stiffness));
     t.real(52, "pad.damping", "Rail pad damping c_rz (seed: c_rz).")
-        .parameter().unit("N.s/m").range(0.0, 1e6).source("Zhai, Wang, Lin, JSV 270 (2004)")
+        .parameter().model_param(ParamId::PadDamping).unit("N.s/m").range(0.0, 1e6).source("Zhai, Wang, Lin, JSV 270 (2004)")
         .access(config!(parameters.pad_damping));
     t.real(53, "sleeper.mass", "Mass of the whole sleeper (seed: M_s in each per-end equation; docs/model.md, section 7).")
-        .parameter().unit("kg").range(1.0, 1e4).source("Zhai, Wang, Lin, JSV 270 (2004)")
+        .parameter().model_param(ParamId::SleeperMass).unit("kg").range(1.0, 1e4).source("Zhai, Wang, Lin, JSV 270 (2004)")
         .access(config!(parameters.sleeper_mass));
     t.real(54, "sleeper.roll_inertia", "Sleeper roll inertia I_sx (seed: I_sx); m L^2/12 for 2.6 m.")
-        .parameter().unit("kg.m2").range(10.0, 1e4).source("rigid bar of 2.6 m and 251 kg, m L^2/12")
+        .parameter().model_param(ParamId::SleeperRollInertia).unit("kg.m2").range(10.0, 1e4).source("rigid bar of 2.6 m and 251 kg, m L^2/12")
         .access(config!(parameters.sleeper_roll_inertia));
     t.real(55, "ballast.stiffness", "Ballast stiffness k_sz under each sleeper end (seed: k_sz).")
-        .parameter().unit("N/m").range(1e5, 1e11).source("Zhai, Wang, Lin, JSV 270 (2004)")
+        .parameter().model_param(ParamId::BallastStiffness).unit("N/m").range(1e5, 1e11).source("Zhai, Wang, Lin, JSV 270 (2004)")
         .access(config!(parameters.ballast_stiffness));
     t.real(56, "ballast.damping", "Ballast damping c_sz under each sleeper end (seed: c_sz).")
-        .parameter().unit("N.s/m").range(0.0, 1e6).source("Zhai, Wang, Lin, JSV 270 (2004)")
+        .parameter().model_param(ParamId::BallastDamping).unit("N.s/m").range(0.0, 1e6).source("Zhai, Wang, Lin, JSV 270 (2004)")
         .access(config!(parameters.ballast_damping));
     t.real(60, "track.curve_radius", "Curve radius R_0 (seed Table 1).")
-        .parameter().unit("m").range(50.0, 1e7).source("seed Table 1")
+        .parameter().model_param(ParamId::CurveRadius).unit("m").range(50.0, 1e7).source("seed Table 1")
         .access(config!(parameters.curve_radius));
     t.integer(61, "track.curve_direction", "1: left-hand curve (left wheel inner, the seed's case); -1: right-hand; 0: straight track (cant must be 0).")
-        .parameter().range(-1, 1).source("seed: curve oriented to the left")
+        .parameter().model_param(ParamId::CurveDirection).range(-1, 1).source("seed: curve oriented to the left")
         .get(|s| s.config.parameters.curve_direction.sign() as i32)
         .set(|s, v| s.set_fixed(|c| c.parameters.curve_direction = match v {
             1 => CurveDirection::Left, -1 => CurveDirection::Right, _ => CurveDirection::Straight }));
     t.real(62, "track.cant", "Cant (superelevation of the outer rail). Cant vs gauge constraint: |cant| < geometry.a0 (cant angle below 30 degrees); 0 on straight track (track.curve_direction = 0).")
-        .parameter().unit("m").range(-0.3, 0.3)
+        .parameter().model_param(ParamId::Cant).unit("m").range(-0.3, 0.3)
         .source("chosen with the default speed: balance speed 55 km/h (docs/parameters.md, section 1)")
         .access(config!(parameters.cant));
     t.integer(70, "contact.tangential_law", "1: Kalker's linear theory (seed eq. 3-4, 16-17); 2: Kalker's simplified theory (seed eq. 8-9).")
@@ -340,10 +343,10 @@ fn declare(t: &mut Rows<WheelRailSlave>) {
         .source("Shen, Hedrick, Elkins, 8th IAVSD Symposium 1983 (docs/parameters.md, section 2); default saturated (docs/model.md, section 2.3)")
         .access(config!(parameters.saturation));
     t.real(73, "contact.friction_coefficient", "Friction coefficient mu for the saturation.")
-        .parameter().range(0.01, 2.0).source("dry rail: 0.23-0.35 measured in curves, Chollet, DynoTRAIN, IAVSD 2015 (docs/parameters.md, section 1)")
+        .parameter().model_param(ParamId::FrictionCoefficient).range(0.01, 2.0).source("dry rail: 0.23-0.35 measured in curves, Chollet, DynoTRAIN, IAVSD 2015 (docs/parameters.md, section 1)")
         .access(config!(parameters.friction_coefficient));
     t.integer(74, "contact.irregularity_input", "What the Hertz spring is fed with, delta = z_r - z_wheel - input: 0 = the raw radial deviation (the seed); 1 = the wheel-centre trajectory of the rigid wheel (rolling envelope); 2 = that trajectory averaged over the contact patch at the nominal static load (contact filter 2 J1(ka)/(ka)). Contact patch constraint: with 2, the contact half-length a = a1 N^(1/3) at the nominal load must stay below a quarter of the circumference.")
-        .parameter().range(0, 2)
+        .parameter().model_param(ParamId::IrregularityInput).range(0, 2)
         .source("Pieringer, Kropp, Nielsen, Wear 314 (2014); contact filter: Remington, JASA 81 (1987), Thompson, Railway Noise and Vibration (2009) (docs/model.md, section 2.1; docs/wheel_trajectory.md)")
         .get(|s| s.config.parameters.irregularity_input.code())
         .set(|s, v| s.set_fixed(|c| c.parameters.irregularity_input = IrregularityInput::from_code(v).unwrap_or_default()));
@@ -352,24 +355,24 @@ fn declare(t: &mut Rows<WheelRailSlave>) {
         .source("seed eq. 15; default without it (docs/model.md, section 2.2)")
         .access(config!(parameters.roll_rate_creepage));
     t.integer(80, "solver.method", "1: fixed-step RK4 (the seed's method); 2: adaptive Dormand-Prince 5(4).")
-        .parameter().range(1, 2).source("seed: RK4")
+        .parameter().model_param(ParamId::SolverMethod).range(1, 2).source("seed: RK4")
         .get(|s| match s.config.solver.kind { IntegratorKind::Rk4 => 1, IntegratorKind::Dopri5 => 2 })
         .set(|s, v| s.set_fixed(|c| c.solver.kind = if v == 2 { IntegratorKind::Dopri5 } else { IntegratorKind::Rk4 }));
     t.real(81, "solver.rk4_step", "RK4 internal step; the last step before a communication point is shortened to land on it. RK4 stability constraint: the step must satisfy RK4's stability limit for the model linearised at the initial state (it shrinks at low speed, with a stiff track or light masses); a step beyond it is refused at initialization with the largest stable step in the message.")
-        .parameter().unit("s").range(1e-9, 5e-4)
+        .parameter().model_param(ParamId::Rk4Step).unit("s").range(1e-9, 5e-4)
         .source("seed: RK4; step our choice (docs/model.md, section 6)")
         .access(config!(solver.rk4_step));
     t.real(82, "solver.relative_tolerance", "DOPRI5 relative tolerance.")
-        .parameter().range(1e-13, 1e-1).source("default 1e-6")
+        .parameter().model_param(ParamId::RelativeTolerance).range(1e-13, 1e-1).source("default 1e-6")
         .access(config!(solver.relative_tolerance));
     t.real(83, "solver.absolute_tolerance", "DOPRI5 absolute tolerance (m, rad, m/s, rad/s).")
-        .parameter().range(1e-16, 1e-2).source("default 1e-10")
+        .parameter().model_param(ParamId::AbsoluteTolerance).range(1e-16, 1e-2).source("default 1e-10")
         .access(config!(solver.absolute_tolerance));
     t.real(84, "solver.max_step", "DOPRI5 largest internal step.")
-        .parameter().unit("s").range(1e-8, 1.0).source("default 1e-3 s")
+        .parameter().model_param(ParamId::MaxStep).unit("s").range(1e-8, 1.0).source("default 1e-3 s")
         .access(config!(solver.max_step));
     t.integer(85, "solver.max_steps", "Cap on internal integrator steps per fmi2DoStep (RK4: refused before any work if more are needed; DOPRI5: attempts, the step stops at the last accepted point). Beyond it fmi2DoStep returns fmi2Discard, so that a tiny adaptive step or a huge communication step cannot hang the host. Default 10^6: a 10 s step at the default RK4 step, ~1 s of CPU.")
-        .parameter().range(1, i32::MAX).source("our choice (docs/parameters.md, section 1)")
+        .parameter().model_param(ParamId::MaxSteps).range(1, i32::MAX).source("our choice (docs/parameters.md, section 1)")
         .get(|s| s.config.solver.max_steps.min(i32::MAX as u64) as i32)
         .set(|s, v| s.set_fixed(|c| c.solver.max_steps = v.max(1) as u64));
     t.integer(90, "coupling.mode", "0: standalone (the seed's fixed coach; static loads F_A, F_B act through the suspension); 1: coupled to a vehicle model: the suspension's upper ends follow bogie.*.z/v from the unloaded reference, no internal static preload, suspension.*.F is what the partner applies to its bogie frame (docs/coupling.md).")

@@ -4,6 +4,7 @@
 use fmi2_export::slave::{Log, Severity, SlaveError, StepFailure};
 use wheelrail::simulation::{IntegratorKind, SolverSettings};
 
+use super::errors::FmiNames;
 use super::WheelRailSlave;
 
 impl WheelRailSlave {
@@ -30,7 +31,7 @@ impl WheelRailSlave {
             return Ok(());
         };
         if !stability.is_stable() {
-            return Err(SlaveError::new(stability.message()));
+            return Err(SlaveError::new(stability.describe(&FmiNames)));
         }
         // The suggested step prints with 3 digits: the same value read back from the
         // message must not warn (rounding of suggested_step's last bit).
@@ -87,7 +88,7 @@ impl WheelRailSlave {
                     message: format!(
                         "step refused at t = {} s (no integration done): {}",
                         sim.time(),
-                        stability.message()
+                        stability.describe(&FmiNames)
                     ),
                 });
             }

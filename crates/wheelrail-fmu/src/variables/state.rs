@@ -128,7 +128,7 @@ pub(super) fn restore(s: &mut WheelRailSlave, r: &mut StateReader<'_>) -> Result
         time,
         state,
     )
-    .map_err(|e| e.to_string())?;
+    .map_err(|e| super::errors::model_error_message(&e))?;
     sim.model.set_distance_rolled(t0, s0);
     sim.model.suspension_reference = reference;
     if let Integrator::Dopri5(dp) = &mut sim.integrator {

@@ -123,3 +123,158 @@ fn forged_states_are_refused_whole() {
     assert!(e.message.contains("layout"), "{e}");
     assert_eq!(a.save_state(), bytes);
 }
+
+/// Every parameter the model can name in an error is set by exactly one parameter row (the
+/// row tagged with its key), every tag is such an id, and no Rust name is a variable name.
+#[test]
+fn every_param_id_names_exactly_one_parameter_row() {
+    use wheelrail::names::ParamId;
+    let rows = TABLE.rows();
+    for id in ParamId::ALL {
+        let tagged: Vec<_> = rows.iter().filter(|r| r.tag == Some(id.key())).collect();
+        assert_eq!(tagged.len(), 1, "{id:?}");
+        let row = tagged[0];
+        assert_eq!(row.meta.causality, Causality::Parameter, "{id:?}");
+        assert_eq!(errors::variable_name(id), Some(row.meta.name));
+        assert!(TABLE.by_name(&id.rust_name()).is_none(), "{id}");
+        if let Some(side) = id.side() {
+            assert!(
+                row.meta.name.contains(side.name()),
+                "{id:?}: {}",
+                row.meta.name
+            );
+        }
+    }
+    assert!(rows
+        .iter()
+        .filter_map(|r| r.tag)
+        .all(|tag| ParamId::from_key(tag).is_some()));
+}
+
+/// A setting is spelled `variable = code` with the code the row's setter takes back to
+/// the same setting.
+#[test]
+fn settings_are_spelled_with_the_codes_their_rows_take() {
+    use wheelrail::model::params::{CurveDirection, IrregularityInput};
+    use wheelrail::names::{ParamNames, Setting};
+    use wheelrail::simulation::IntegratorKind;
+    let settings = [
+        Setting::SolverMethod(IntegratorKind::Rk4),
+        Setting::SolverMethod(IntegratorKind::Dopri5),
+        Setting::CurveDirection(CurveDirection::Left),
+        Setting::CurveDirection(CurveDirection::Right),
+        Setting::CurveDirection(CurveDirection::Straight),
+        Setting::IrregularityInput(IrregularityInput::RawDeviation),
+        Setting::IrregularityInput(IrregularityInput::Trajectory),
+        Setting::IrregularityInput(IrregularityInput::FilteredTrajectory),
+    ];
+    for setting in settings {
+        let text = errors::FmiNames.setting(setting);
+        let (name, code) = text.split_once(" = ").expect(&text);
+        assert_eq!(Some(name), errors::variable_name(setting.param()), "{text}");
+        let mut s = WheelRailSlave::instantiate(None).unwrap();
+        s.set_integer(named(name), code.parse().expect(&text))
+            .unwrap();
+        let p = &s.config().parameters;
+        let now = match setting {
+            Setting::SolverMethod(_) => Setting::SolverMethod(s.config().solver.kind),
+            Setting::CurveDirection(_) => Setting::CurveDirection(p.curve_direction),
+            Setting::IrregularityInput(_) => Setting::IrregularityInput(p.irregularity_input),
+        };
+        assert_eq!(now, setting, "{text}");
+    }
+}
+
+/// One error of each family the model reports, as the importer reads it: named by the FMU
+/// variables (the same text as when the model spelled FMI names itself), while the model's
+/// own `Display` names the Rust fields.
+#[test]
+fn model_errors_of_each_family_name_the_fmu_variables() {
+    use wheelrail::model::hertz::{hertz_contact, ContactGeometry};
+    use wheelrail::model::params::{CurveDirection, IrregularityInput, Parameters};
+    use wheelrail::model::profile::{Polygon, WheelProfile};
+    use wheelrail::model::system::{ModelError, WheelsetTrack};
+    use wheelrail::names::Side;
+    let message = |e: &ModelError| {
+        let m = errors::model_error_message(e);
+        assert!(
+            !m.contains("Parameters::") && !m.contains("SolverSettings::"),
+            "{m}"
+        );
+        m
+    };
+    // Parameters.
+    let mut p = Parameters::default();
+    p.curve_direction = CurveDirection::Straight;
+    let e = WheelsetTrack::new(p, None).unwrap_err();
+    assert_eq!(
+        message(&e),
+        "parameter track.cant = 0.12: must be 0 on straight track (track.curve_direction = 0)"
+    );
+    assert!(!e.to_string().contains("track."), "{e}");
+    assert!(e.to_string().contains("Parameters::cant"), "{e}");
+    let mut p = Parameters::default();
+    p.shear_modulus = 0.6 * p.young_modulus; // nu < 0
+    let m = message(&WheelsetTrack::new(p, None).unwrap_err());
+    assert!(
+        m.starts_with("parameter material.shear_modulus = ")
+            && m.contains("with material.young_modulus must lie in [0, 0.5)"),
+        "{m}"
+    );
+    // Hertz contact.
+    let geometry = ContactGeometry {
+        wheel_rolling_radius: 0.43,
+        wheel_transverse_radius: f64::INFINITY,
+        rail_rolling_radius: f64::INFINITY,
+        rail_crown_radius: -0.3,
+    };
+    let source = hertz_contact(&geometry, 210e9, 0.3).unwrap_err();
+    let e = ModelError::Hertz {
+        side: Side::Right,
+        source,
+    };
+    let m = message(&e);
+    assert!(
+        m.starts_with("Hertz contact of the right wheel: wheel.right.rail_crown_radius must"),
+        "{m}"
+    );
+    // Wheel profile.
+    let polygon = Polygon {
+        order: 0,
+        amplitude: 1e-4,
+        phase: 0.0,
+    };
+    let source = WheelProfile::new(0.43, None, None, Some(polygon)).unwrap_err();
+    let e = ModelError::Profile {
+        side: Side::Left,
+        source,
+    };
+    let m = message(&e);
+    assert!(
+        m.contains("parameter wheel.left.polygon.order = 0: must be >= 1"),
+        "{m}"
+    );
+    assert!(!e.to_string().contains("wheel.left"), "{e}");
+    // Contact patch: a 10 cm wheel whose contact is longer than a quarter turn.
+    let mut p = Parameters::default();
+    p.irregularity_input = IrregularityInput::FilteredTrajectory;
+    p.left.rolling_radius = 0.1;
+    p.left.irregularity.flat_depth = 2e-4;
+    p.left.hertz_override = Some(HertzContact {
+        k_h: 9e10,
+        a1: 1e-2,
+        b1: 1e-2,
+    });
+    let e = WheelsetTrack::new(p, None).unwrap_err();
+    let m = message(&e);
+    assert!(
+        m.starts_with("contact filter of the left wheel (contact.irregularity_input = 2)")
+            && m.contains("use contact.irregularity_input = 1, or a smaller wheel.left.hertz.a1"),
+        "{m}"
+    );
+    assert!(
+        e.to_string()
+            .contains("Parameters::irregularity_input = IrregularityInput::Trajectory"),
+        "{e}"
+    );
+}
