@@ -123,6 +123,10 @@ impl Fmu {
         unsafe { fmi2SetReal(self.c, &vr, 1, &value) }
     }
 
+    fn set_integer(&self, vr: u32, value: i32) -> fmi2Status {
+        unsafe { fmi2SetInteger(self.c, &vr, 1, &value) }
+    }
+
     fn set_string(&self, vr: u32, value: &str) -> fmi2Status {
         let s = CString::new(value).unwrap();
         let p = s.as_ptr();
@@ -307,6 +311,76 @@ fn missing_profile_file_fails_initialization_naming_the_file() {
     // Reset brings it back to a usable instance with the defaults.
     assert_eq!(unsafe { fmi2Reset(fmu.c) }, fmi2OK);
     assert_eq!(fmu.init(1.0), fmi2OK, "{:?}", fmu.log());
+}
+
+/// The model reports a refused parameter by its typed id; the importer reads the FMU
+/// variable's name (and a choice's Integer code), never the model's Rust field names.
+#[test]
+fn refused_parameters_are_logged_with_the_variable_names() {
+    let no_rust_names = |fmu: &Fmu| {
+        let rust = fmu
+            .log()
+            .into_iter()
+            .find(|e| e.2.contains("Parameters::") || e.2.contains("SolverSettings::"));
+        assert!(rust.is_none(), "{rust:?}");
+    };
+    // A parameter against another (straight track with cant).
+    let fmu = Fmu::new("straight");
+    assert_eq!(fmu.set_integer(vr("track.curve_direction"), 0), fmi2OK);
+    assert_eq!(fmu.init(1.0), fmi2Error);
+    assert!(
+        fmu.logged(
+            "parameter track.cant = 0.12: must be 0 on straight track \
+             (track.curve_direction = 0)"
+        ),
+        "{:?}",
+        fmu.log()
+    );
+    no_rust_names(&fmu);
+    // A cross constraint naming a second variable (Poisson's ratio below 0).
+    let fmu = Fmu::new("poisson");
+    assert_eq!(fmu.set_real(vr("material.young_modulus"), 1.6e11), fmi2OK);
+    assert_eq!(fmu.set_real(vr("material.shear_modulus"), 1.0e11), fmi2OK);
+    assert_eq!(fmu.init(1.0), fmi2Error);
+    assert!(
+        fmu.logged("parameter material.shear_modulus = 100000000000: cross-constraint")
+            && fmu.logged("with material.young_modulus must lie in [0, 0.5)"),
+        "{:?}",
+        fmu.log()
+    );
+    no_rust_names(&fmu);
+    // A per-wheel parameter (a chord flat whose depth and length disagree).
+    let fmu = Fmu::new("chord");
+    assert_eq!(fmu.set_integer(vr("wheel.right.flat.shape"), 1), fmi2OK);
+    assert_eq!(fmu.set_real(vr("wheel.right.flat.depth"), 3e-4), fmi2OK);
+    assert_eq!(fmu.set_real(vr("wheel.right.flat.length"), 0.03), fmi2OK);
+    assert_eq!(fmu.init(1.0), fmi2Error);
+    assert!(
+        fmu.logged("parameter wheel.right.flat.length = 0.03: (cross-constraint chord flat)")
+            && fmu.logged("with wheel.right.flat.depth given too"),
+        "{:?}",
+        fmu.log()
+    );
+    no_rust_names(&fmu);
+    // The contact patch: the settings by their codes, the Hertz override by its variable.
+    let fmu = Fmu::new("patch");
+    assert_eq!(fmu.set_integer(vr("contact.irregularity_input"), 2), fmi2OK);
+    assert_eq!(fmu.set_real(vr("wheel.left.radius"), 0.1), fmi2OK);
+    for (name, value) in [
+        ("wheel.left.hertz.K_H", 9e10),
+        ("wheel.left.hertz.a1", 1e-2),
+        ("wheel.left.hertz.b1", 1e-2),
+    ] {
+        assert_eq!(fmu.set_real(vr(name), value), fmi2OK, "{name}");
+    }
+    assert_eq!(fmu.init(1.0), fmi2Error);
+    assert!(
+        fmu.logged("contact filter of the left wheel (contact.irregularity_input = 2)")
+            && fmu.logged("use contact.irregularity_input = 1, or a smaller wheel.left.hertz.a1"),
+        "{:?}",
+        fmu.log()
+    );
+    no_rust_names(&fmu);
 }
 
 #[test]
