@@ -153,8 +153,8 @@ impl ProfileParam {
             TrajectoryOversampling => "trajectory.oversampling",
             CurvePeriod => "curve.period",
             CurveValue => "curve.value",
-            ContactHalfLength => "contact.half_length",
-            FilterPoints => "contact.filter_points",
+            ContactHalfLength => "half_length",
+            FilterPoints => "points",
         }
     }
 
