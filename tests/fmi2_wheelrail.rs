@@ -317,70 +317,82 @@ fn missing_profile_file_fails_initialization_naming_the_file() {
 /// variable's name (and a choice's Integer code), never the model's Rust field names.
 #[test]
 fn refused_parameters_are_logged_with_the_variable_names() {
-    let no_rust_names = |fmu: &Fmu| {
+    // (what is refused, Integer and Real settings, what the fmi2Error log must say)
+    type Case<'a> = (
+        &'a str,
+        &'a [(&'a str, i32)],
+        &'a [(&'a str, f64)],
+        &'a [&'a str],
+    );
+    let cases: [Case; 4] = [
+        (
+            "a parameter against another: straight track with cant",
+            &[("track.curve_direction", 0)],
+            &[],
+            &["parameter track.cant = 0.12: must be 0 on straight track \
+               (track.curve_direction = 0)"],
+        ),
+        (
+            "a cross constraint naming a second variable: Poisson's ratio below 0",
+            &[],
+            &[
+                ("material.young_modulus", 1.6e11),
+                ("material.shear_modulus", 1.0e11),
+            ],
+            &[
+                "parameter material.shear_modulus = 100000000000: cross-constraint",
+                "with material.young_modulus must lie in [0, 0.5)",
+            ],
+        ),
+        (
+            "a per-wheel parameter: a chord flat whose depth and length disagree",
+            &[("wheel.right.flat.shape", 1)],
+            &[
+                ("wheel.right.flat.depth", 3e-4),
+                ("wheel.right.flat.length", 0.03),
+            ],
+            &[
+                "parameter wheel.right.flat.length = 0.03: (cross-constraint chord flat)",
+                "with wheel.right.flat.depth given too",
+            ],
+        ),
+        (
+            "the contact patch: settings by their codes, the Hertz override by its variable",
+            &[("contact.irregularity_input", 2)],
+            &[
+                ("wheel.left.radius", 0.1),
+                ("wheel.left.hertz.K_H", 9e10),
+                ("wheel.left.hertz.a1", 1e-2),
+                ("wheel.left.hertz.b1", 1e-2),
+            ],
+            &[
+                "contact filter of the left wheel (contact.irregularity_input = 2)",
+                "use contact.irregularity_input = 1, or a smaller wheel.left.hertz.a1",
+            ],
+        ),
+    ];
+    for (what, integers, reals, needles) in cases {
+        let fmu = Fmu::new(what);
+        for &(name, value) in integers {
+            assert_eq!(fmu.set_integer(vr(name), value), fmi2OK, "{what}: {name}");
+        }
+        for &(name, value) in reals {
+            assert_eq!(fmu.set_real(vr(name), value), fmi2OK, "{what}: {name}");
+        }
+        assert_eq!(fmu.init(1.0), fmi2Error, "{what}");
+        for needle in needles {
+            assert!(
+                fmu.logged(needle),
+                "{what}: {needle:?} not in {:?}",
+                fmu.log()
+            );
+        }
         let rust = fmu
             .log()
             .into_iter()
             .find(|e| e.2.contains("Parameters::") || e.2.contains("SolverSettings::"));
-        assert!(rust.is_none(), "{rust:?}");
-    };
-    // A parameter against another (straight track with cant).
-    let fmu = Fmu::new("straight");
-    assert_eq!(fmu.set_integer(vr("track.curve_direction"), 0), fmi2OK);
-    assert_eq!(fmu.init(1.0), fmi2Error);
-    assert!(
-        fmu.logged(
-            "parameter track.cant = 0.12: must be 0 on straight track \
-             (track.curve_direction = 0)"
-        ),
-        "{:?}",
-        fmu.log()
-    );
-    no_rust_names(&fmu);
-    // A cross constraint naming a second variable (Poisson's ratio below 0).
-    let fmu = Fmu::new("poisson");
-    assert_eq!(fmu.set_real(vr("material.young_modulus"), 1.6e11), fmi2OK);
-    assert_eq!(fmu.set_real(vr("material.shear_modulus"), 1.0e11), fmi2OK);
-    assert_eq!(fmu.init(1.0), fmi2Error);
-    assert!(
-        fmu.logged("parameter material.shear_modulus = 100000000000: cross-constraint")
-            && fmu.logged("with material.young_modulus must lie in [0, 0.5)"),
-        "{:?}",
-        fmu.log()
-    );
-    no_rust_names(&fmu);
-    // A per-wheel parameter (a chord flat whose depth and length disagree).
-    let fmu = Fmu::new("chord");
-    assert_eq!(fmu.set_integer(vr("wheel.right.flat.shape"), 1), fmi2OK);
-    assert_eq!(fmu.set_real(vr("wheel.right.flat.depth"), 3e-4), fmi2OK);
-    assert_eq!(fmu.set_real(vr("wheel.right.flat.length"), 0.03), fmi2OK);
-    assert_eq!(fmu.init(1.0), fmi2Error);
-    assert!(
-        fmu.logged("parameter wheel.right.flat.length = 0.03: (cross-constraint chord flat)")
-            && fmu.logged("with wheel.right.flat.depth given too"),
-        "{:?}",
-        fmu.log()
-    );
-    no_rust_names(&fmu);
-    // The contact patch: the settings by their codes, the Hertz override by its variable.
-    let fmu = Fmu::new("patch");
-    assert_eq!(fmu.set_integer(vr("contact.irregularity_input"), 2), fmi2OK);
-    assert_eq!(fmu.set_real(vr("wheel.left.radius"), 0.1), fmi2OK);
-    for (name, value) in [
-        ("wheel.left.hertz.K_H", 9e10),
-        ("wheel.left.hertz.a1", 1e-2),
-        ("wheel.left.hertz.b1", 1e-2),
-    ] {
-        assert_eq!(fmu.set_real(vr(name), value), fmi2OK, "{name}");
+        assert!(rust.is_none(), "{what}: {rust:?}");
     }
-    assert_eq!(fmu.init(1.0), fmi2Error);
-    assert!(
-        fmu.logged("contact filter of the left wheel (contact.irregularity_input = 2)")
-            && fmu.logged("use contact.irregularity_input = 1, or a smaller wheel.left.hertz.a1"),
-        "{:?}",
-        fmu.log()
-    );
-    no_rust_names(&fmu);
 }
 
 #[test]
