@@ -9,9 +9,10 @@ use nalgebra::Complex;
 use crate::model::equilibrium::static_equilibrium;
 use crate::model::linear::jacobian;
 use crate::model::outputs::Outputs;
-use crate::model::params::Parameters;
+use crate::model::params::{Parameters, TrackModelKind};
 use crate::model::profile::MeasuredProfile;
 use crate::model::system::{Inputs, ModelError, State, WheelsetTrack};
+use crate::model::track_coupling::DiscreteCoupling;
 use crate::solver::{
     bounded_eigenvalues, rk4_max_stable_step, Dopri5, Rk4, SolverError, RK4_REAL_STABILITY_LIMIT,
 };
@@ -58,6 +59,11 @@ pub struct SolverSettings {
     /// Default [`DEFAULT_MAX_STEPS`] = 10^6 (a count, not a wall-time budget, so that the
     /// outcome is the same on every machine).
     pub max_steps: u64,
+    /// Fixed step over the discretely supported track (`track_model` = discrete), s: the
+    /// scheme of [`crate::model::track_coupling`], whose accuracy is set by the contact
+    /// dynamics (the track is stepped exactly). Default 5e-5 s: the impact peak of a 0.3 mm
+    /// flat at 80 km/h within 0.1 % of the converged one (docs/track.md, section 3.2).
+    pub track_step: f64,
 }
 
 impl Default for SolverSettings {
@@ -69,6 +75,7 @@ impl Default for SolverSettings {
             absolute_tolerance: 1e-10,
             max_step: 1e-3,
             max_steps: DEFAULT_MAX_STEPS,
+            track_step: 5e-5,
         }
     }
 }
@@ -121,6 +128,25 @@ pub struct Simulation {
     max_steps: u64,
     time: f64,
     state: State,
+    /// The discretely supported track and the wheelset's fixed-step scheme over it
+    /// (`track_model` = discrete); `None`: the lumped track, the state's own equations.
+    pub track: Option<Box<DiscreteCoupling>>,
+}
+
+/// The integrator for the discrete track: its step counter is the fixed track step's.
+fn discrete_integrator(settings: &SolverSettings) -> Result<Integrator, ModelError> {
+    if settings.kind == IntegratorKind::Dopri5 {
+        return Err(ModelError::Equilibrium(
+            "integrator: DOPRI5 is not available over the discretely supported track \
+             (it is stepped with its own fixed-step scheme, docs/track.md section 8): use \
+             RK4 and set the track step"
+                .to_string(),
+        ));
+    }
+    checked_integrator(&SolverSettings {
+        rk4_step: settings.track_step,
+        ..*settings
+    })
 }
 
 impl Simulation {
@@ -156,6 +182,18 @@ impl Simulation {
             reference_time: start_time,
             ..inputs
         };
+        if model.parameters.track_model == TrackModelKind::Discrete {
+            let integrator = discrete_integrator(settings)?;
+            let (coupling, state) = DiscreteCoupling::at_rest(&mut model, start_time)?;
+            return Ok(Self {
+                model,
+                integrator,
+                max_steps: settings.max_steps,
+                time: start_time,
+                state,
+                track: Some(Box::new(coupling)),
+            });
+        }
         let equilibrium = static_equilibrium(&mut model, start_time)?;
         let integrator = checked_integrator(settings)?;
         Ok(Self {
@@ -164,6 +202,7 @@ impl Simulation {
             max_steps: settings.max_steps,
             time: start_time,
             state: equilibrium.state,
+            track: None,
         })
     }
 
@@ -180,6 +219,22 @@ impl Simulation {
         // The contact inputs (trajectories) are rebuilt from the whole profile, as at
         // construction: a deterministic function of the parameters and the samples.
         let model = WheelsetTrack::with_measured_profiles(parameters, measured)?;
+        if model.parameters.track_model == TrackModelKind::Discrete {
+            // The track is built at rest; the caller restores its state
+            // ([`DiscreteCoupling::restore`]).
+            let integrator = discrete_integrator(settings)?;
+            let track = crate::model::track::DiscreteTrack::new(
+                model.parameters.discrete_track_parameters(),
+            )?;
+            return Ok(Self {
+                model,
+                integrator,
+                max_steps: settings.max_steps,
+                time,
+                state,
+                track: Some(Box::new(DiscreteCoupling::from_track(track))),
+            });
+        }
         let integrator = checked_integrator(settings)?;
         Ok(Self {
             model,
@@ -187,6 +242,7 @@ impl Simulation {
             max_steps: settings.max_steps,
             time,
             state,
+            track: None,
         })
     }
 
@@ -224,7 +280,33 @@ impl Simulation {
             max_steps,
             time,
             state,
+            track,
         } = self;
+        if let (Some(coupling), Integrator::Rk4(rk4)) = (track.as_mut(), &*integrator) {
+            if !(t_end.is_finite() && time.is_finite()) {
+                return Err(SolverError::NonFiniteTime {
+                    current: *time,
+                    target: t_end,
+                });
+            }
+            if t_end < *time {
+                return Err(SolverError::TargetInPast {
+                    current: *time,
+                    target: t_end,
+                });
+            }
+            if t_end == *time {
+                return Ok(());
+            }
+            let n = rk4.steps_for(t_end - *time)?;
+            if n > *max_steps {
+                return Err(SolverError::TooManySteps {
+                    max_steps: *max_steps,
+                    target: t_end,
+                });
+            }
+            return coupling.advance(model, time, state, t_end, n);
+        }
         match integrator {
             Integrator::Rk4(rk4) => {
                 if t_end.is_finite() && time.is_finite() && t_end > *time {
@@ -393,6 +475,11 @@ impl Simulation {
         let Integrator::Rk4(rk4) = &self.integrator else {
             return Ok(None);
         };
+        if self.track.is_some() {
+            // The discrete track is stepped exactly and the wheelset implicitly: no RK4
+            // stability limit (docs/track.md, section 8).
+            return Ok(None);
+        }
         rk4_stability_at(&self.model, self.time, &self.state, rk4.step_size()).map(Some)
     }
 }

@@ -10,6 +10,7 @@
 //! - [`equilibrium`]: the static equilibrium every run starts from.
 //! - [`outputs`]: the per-instant outputs (seed fig. 5-10).
 //! - [`linear`]: linearisation and natural frequencies.
+//! - [`track`]: the discretely supported track; [`track_coupling`]: the wheelset over it.
 
 pub mod creep;
 pub mod equilibrium;
@@ -21,6 +22,7 @@ pub mod params;
 pub mod profile;
 pub mod system;
 pub mod track;
+pub mod track_coupling;
 pub mod trajectory;
 
 pub use equilibrium::{quasi_static_state, static_equilibrium, Equilibrium};

@@ -9,6 +9,7 @@ use std::path::PathBuf;
 use super::creep::{KalkerSource, TangentialLaw};
 use super::flat::{ChordFlat, FlatShape, CHORD_RELATION_TOLERANCE};
 use super::hertz::HertzContact;
+use super::track::DiscreteTrackParameters;
 use super::trajectory::TrajectoryOptions;
 
 /// Standard gravity, m/s^2 (ISO 80000-3).
@@ -171,6 +172,37 @@ impl Default for WheelParameters {
     }
 }
 
+/// Which track carries the wheelset (docs/model.md, section 1; docs/track.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TrackModelKind {
+    /// The seed's lumped track: one rail mass per side on one pad, one sleeper on the
+    /// ballast (code 0).
+    #[default]
+    Lumped,
+    /// Each rail a Timoshenko beam on discrete supports, a ring of sleepers (code 1,
+    /// docs/track.md).
+    Discrete,
+}
+
+impl TrackModelKind {
+    /// The track for an integer code (0 lumped, 1 discrete); `None` otherwise.
+    pub fn from_code(code: i32) -> Option<Self> {
+        match code {
+            0 => Some(Self::Lumped),
+            1 => Some(Self::Discrete),
+            _ => None,
+        }
+    }
+
+    /// The integer code (0 lumped, 1 discrete).
+    pub fn code(self) -> i32 {
+        match self {
+            Self::Lumped => 0,
+            Self::Discrete => 1,
+        }
+    }
+}
+
 /// Every parameter of the wheelset-track model. `Default` is the seed's Table 1 completed
 /// with the values of docs/parameters.md.
 #[derive(Debug, Clone, PartialEq)]
@@ -268,6 +300,13 @@ pub struct Parameters {
     /// Standalone (the seed's fixed coach, default) or coupled to a vehicle model through
     /// the primary suspension (`docs/coupling.md`).
     pub coupling_mode: CouplingMode,
+    /// The track under the wheelset. Default the lumped track (the seed's).
+    pub track_model: TrackModelKind,
+    /// The discretely supported track's own data (rail, ring, observation point,
+    /// discretisation), used with [`TrackModelKind::Discrete`]. Its per-support values
+    /// (pads, sleepers, ballast, d_r, d_b) are replaced by this struct's lumped ones in
+    /// [`Parameters::discrete_track_parameters`], so that both tracks share them.
+    pub discrete_track: DiscreteTrackParameters,
 }
 
 impl Default for Parameters {
@@ -310,6 +349,8 @@ impl Default for Parameters {
             irregularity_input: IrregularityInput::Trajectory,
             trajectory: TrajectoryOptions::default(),
             coupling_mode: CouplingMode::Standalone,
+            track_model: TrackModelKind::Lumped,
+            discrete_track: DiscreteTrackParameters::default(),
         }
     }
 }
@@ -664,6 +705,25 @@ impl Parameters {
             &mut self.left
         } else {
             &mut self.right
+        }
+    }
+}
+
+impl Parameters {
+    /// The discrete track's parameters with the per-support values (pads, sleepers,
+    /// ballast, rail seat and ballast half distances) of these parameters: the two tracks
+    /// differ only in how the rail is modelled.
+    pub fn discrete_track_parameters(&self) -> DiscreteTrackParameters {
+        DiscreteTrackParameters {
+            pad_stiffness: self.pad_stiffness,
+            pad_damping: self.pad_damping,
+            sleeper_mass: self.sleeper_mass,
+            sleeper_roll_inertia: self.sleeper_roll_inertia,
+            rail_seat_half_distance: self.rail_seat_half_distance,
+            ballast_half_distance: self.ballast_half_distance,
+            ballast_stiffness: self.ballast_stiffness,
+            ballast_damping: self.ballast_damping,
+            ..self.discrete_track.clone()
         }
     }
 }

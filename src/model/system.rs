@@ -64,6 +64,10 @@ pub enum ModelError {
     },
     #[error("static equilibrium not found: {0}")]
     Equilibrium(String),
+    /// The discretely supported track could not be built or stepped (its parameter errors
+    /// name the field of [`super::track::DiscreteTrackParameters`]).
+    #[error("discrete track: {0}")]
+    Track(#[from] super::track::TrackError),
     #[error(
         "contact filter of the {side} wheel (contact.irregularity_input = 2): the contact \
          half-length a = a1 N^(1/3) = {half_length} m at the nominal static load N = {load} N \
@@ -817,6 +821,14 @@ impl WheelsetTrack {
             + wr.radius * r.lateral)
             * inv[PHI_W];
         [zw_dd, phiw_dd]
+    }
+
+    /// The wheelset's acceleration `[z_w'', phi_w'']` per unit normal load on each wheel
+    /// (column `j` for wheel `j`, 1/kg and 1/(kg m)): the linear part of
+    /// [`WheelsetTrack::wheelset_accelerations`] in the normal loads.
+    pub fn contact_influence(&self) -> [[f64; 2]; 2] {
+        let inv = &self.inverse_inertias;
+        [0, 1].map(|j| [inv[Z_W], self.wheels[j].arm * inv[PHI_W]])
     }
 
     /// Force of the rail pad of side `i` on the sleeper and of the ballast under that

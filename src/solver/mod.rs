@@ -45,6 +45,10 @@ pub enum SolverError {
     /// iterations.
     #[error("eigenvalues of the Jacobian not computed: {0}")]
     Eigenvalues(String),
+    /// A step over the discretely supported track failed after `time` (the track or the
+    /// wheelset's implicit contact solve refused it).
+    #[error("step over the discrete track after t = {time} s: {message}")]
+    Track { time: f64, message: String },
 }
 
 /// Cap on the QR iterations of [`bounded_eigenvalues`], per row of the matrix. LAPACK's

@@ -162,6 +162,48 @@ impl DiscreteTrack {
         }
     }
 
+    /// Length of the track's state ([`Self::write_state`]), f64 words: the distance, the
+    /// loads and both parts' modal state (2 + 4 x kept modes + 7).
+    pub fn state_len(&self) -> usize {
+        3 + self.parts.in_phase.state_len() + self.parts.anti_phase.state_len()
+    }
+
+    /// Writes what stepping changes (position, loads, modal state) into `out`, whose
+    /// length must be [`Self::state_len`]; allocates nothing. A prepared step is not saved.
+    pub fn write_state(&self, out: &mut [f64]) {
+        let n = self.parts.in_phase.state_len();
+        out[0] = self.position.distance;
+        out[1] = self.loads[0];
+        out[2] = self.loads[1];
+        self.parts.in_phase.write_state(&mut out[3..3 + n]);
+        self.parts.anti_phase.write_state(&mut out[3 + n..]);
+    }
+
+    /// Restores a state written by [`Self::write_state`] on a track built from the same
+    /// parameters. Refuses a wrong length or non-finite words (the track is unchanged).
+    pub fn read_state(&mut self, input: &[f64]) -> Result<(), TrackError> {
+        if input.len() != self.state_len() {
+            return Err(TrackError::Step(format!(
+                "track state of {} words, expected {} (other track parameters?)",
+                input.len(),
+                self.state_len()
+            )));
+        }
+        if let Some(k) = input.iter().position(|v| !v.is_finite()) {
+            return Err(TrackError::Step(format!(
+                "track state word {k} = {} is not finite",
+                input[k]
+            )));
+        }
+        let n = self.parts.in_phase.state_len();
+        self.position = self.locate(input[0]);
+        self.loads = [input[1], input[2]];
+        self.pending = None;
+        self.parts.in_phase.read_state(&input[3..3 + n]);
+        self.parts.anti_phase.read_state(&input[3 + n..]);
+        Ok(())
+    }
+
     /// Distance rolled by the wheels now, m.
     pub fn distance(&self) -> f64 {
         self.position.distance

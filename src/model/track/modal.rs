@@ -674,6 +674,44 @@ impl RailModes {
         self.force = f;
     }
 
+    /// Length of the state written by [`Self::write_state`]: the modal state and the last
+    /// modal forces (re, im), the last two forces and the step.
+    pub fn state_len(&self) -> usize {
+        4 * self.mode_count() + 3
+    }
+
+    /// Writes the state that stepping changes into `out` (`state_len` words); with the
+    /// modes (fixed by the parameters) it is all a restore needs. No pending step.
+    pub fn write_state(&self, out: &mut [f64]) {
+        let m = self.mode_count();
+        out[..m].copy_from_slice(&self.eta.re);
+        out[m..2 * m].copy_from_slice(&self.eta.im);
+        out[2 * m..3 * m].copy_from_slice(&self.g_prev.re);
+        out[3 * m..4 * m].copy_from_slice(&self.g_prev.im);
+        out[4 * m] = self.force;
+        out[4 * m + 1] = self.force_prev;
+        out[4 * m + 2] = self.h;
+    }
+
+    /// Inverse of [`Self::write_state`]; drops a prepared step. The step coefficients are
+    /// recomputed only when the saved step differs from the current one.
+    pub fn read_state(&mut self, input: &[f64]) {
+        let m = self.mode_count();
+        self.eta.re.copy_from_slice(&input[..m]);
+        self.eta.im.copy_from_slice(&input[m..2 * m]);
+        self.g_prev.re.copy_from_slice(&input[2 * m..3 * m]);
+        self.g_prev.im.copy_from_slice(&input[3 * m..4 * m]);
+        self.force = input[4 * m];
+        self.force_prev = input[4 * m + 1];
+        let h = input[4 * m + 2];
+        if h > 0.0 {
+            self.set_step(h);
+        } else {
+            self.h = h;
+        }
+        self.pending_point = None;
+    }
+
     /// Force at the last step's end, N (upward on the rail), and its rate over that step,
     /// N/s (0 before the first step).
     pub fn force_and_rate(&self) -> (f64, f64) {

@@ -172,7 +172,7 @@ fn hertz_root(k: f64, a: f64, r: f64, guess: f64) -> f64 {
 }
 
 /// The loads `N_i = K_i max(0, d_i - sum_j A_ij N_j)^(3/2)` (module documentation).
-fn solve_contact(
+pub(crate) fn solve_contact(
     k: [f64; 2],
     d: [f64; 2],
     a: [[f64; 2]; 2],

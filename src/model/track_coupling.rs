@@ -1,0 +1,397 @@
+//! The wheelset of [`WheelsetTrack`] over the discretely supported track
+//! ([`DiscreteTrack`]): the static start and the fixed-step scheme of docs/track.md,
+//! section 8.
+//!
+//! **Scheme**, per step `h` from `t_n` to `t_n+1 = t_n + h`:
+//! 1. `prepare_step(h, s(t_n+1))`: the track advanced exactly to the step's end; the rail
+//!    under each wheel is then `w = w_0 - G N` in the end loads `N`.
+//! 2. The wheelset's bounce and roll `q = (z_w, phi_w)` by the trapezoidal rule (Newmark's
+//!    average acceleration: second order, A-stable, no numerical damping),
+//!    `q_n+1 = q_n + h v_n + h^2/4 (a_n + a_n+1)`, `v_n+1 = v_n + h/2 (a_n + a_n+1)`, with
+//!    the end acceleration `a_n+1 = E N + g`: `E N` the normal loads' part (linear,
+//!    [`WheelsetTrack::contact_influence`]), `g` the rest (suspension, creep, weight, curve
+//!    term) from [`WheelsetTrack::wheel_side`] and [`WheelsetTrack::wheelset_accelerations`]
+//!    at the end state, the wheelset's own contact law and creep.
+//! 3. For a given `g` the wheels' contact points are affine in `N`, so the two Hertz
+//!    equations at the step's end with the rail `w_0 - G N` are one monotone 2 x 2 problem
+//!    (the solver of the minimal-wheel runner, `track::wheel`, at most 200 sweeps);
+//!    `g` is then found by a chord Newton iteration (its 2 x 2 Jacobian by differences at
+//!    the step's start), at most [`MAX_ITERATIONS`] iterations, an error otherwise.
+//! 4. `finish_step(N)`.
+//!
+//! The contact is implicit (the stiff part); the whole step is second order in `h`.
+//!
+//! The simulation's 12-entry state keeps the wheelset's coordinates; its rail and sleeper
+//! entries mirror the rail under each wheel and the sleeper nearest the wheels after each
+//! step (docs/track.md, section 6), so that the outputs read them as with the lumped track.
+
+use super::equilibrium::static_equilibrium;
+use super::system::{
+    FoldedContact, ModelError, RailMotion, State, WheelSide, WheelsetMotion, WheelsetTrack, DOF,
+    PHI_S, PHI_W, Z_RL, Z_S, Z_W,
+};
+use super::track::wheel::solve_contact;
+use super::track::{DiscreteTrack, SleeperState, StepPrediction, TrackError, TrackModel};
+
+/// Cap on the chord Newton iterations of one step's wheelset solve.
+pub const MAX_ITERATIONS: usize = 50;
+
+/// The discrete track with what the wheelset's scheme carries from step to step.
+#[derive(Debug, Clone)]
+pub struct DiscreteCoupling {
+    pub track: DiscreteTrack,
+    /// The wheelset's accelerations `[z_w'', phi_w'']` at the current state.
+    acceleration: [f64; 2],
+    /// Contact loads at the current state, N.
+    loads: [f64; 2],
+    /// A saved track state (preallocated: [`Self::checkpoint`] allocates nothing).
+    saved: Vec<f64>,
+    saved_scheme: [f64; 4],
+}
+
+impl PartialEq for DiscreteCoupling {
+    fn eq(&self, other: &Self) -> bool {
+        let mut a = vec![0.0; self.track.state_len()];
+        let mut b = vec![0.0; other.track.state_len()];
+        self.track.write_state(&mut a);
+        if a.len() == b.len() {
+            other.track.write_state(&mut b);
+        }
+        self.track.parameters() == other.track.parameters()
+            && self.acceleration == other.acceleration
+            && self.loads == other.loads
+            && a == b
+    }
+}
+
+/// The wheelset's end state of a step for the non-contact acceleration `g`.
+struct Trial {
+    q: [f64; 2],
+    v: [f64; 2],
+    loads: [f64; 2],
+    acceleration: [f64; 2],
+    /// `g_new - g`.
+    residual: [f64; 2],
+}
+
+fn track_error(time: f64, e: TrackError) -> crate::solver::SolverError {
+    crate::solver::SolverError::Track {
+        time,
+        message: e.to_string(),
+    }
+}
+
+impl DiscreteCoupling {
+    /// Builds the track from `model`'s parameters and puts the system at rest at time `t`:
+    /// the wheelset's static balance with the track's static flexibility under the wheels
+    /// ([`TrackModel::static_flexibility`]), the track at rest under those loads
+    /// ([`TrackModel::set_static`]). Sets `model.suspension_reference`; returns the state.
+    ///
+    /// The balance is the lumped model's equilibrium solve on a stand-in track with the
+    /// same 2 x 2 static flexibility (in-phase `f_S = F_LL + F_LR`, anti-phase
+    /// `f_A = F_LL - F_LR`: pads and ballast of `2/f_S`, ballast half distance
+    /// `d_r / sqrt(1 + 2 (f_A - f_S)/f_S)`): at rest the wheelset sees the track only
+    /// through that flexibility.
+    pub fn at_rest(model: &mut WheelsetTrack, t: f64) -> Result<(Self, State), ModelError> {
+        let mut track = DiscreteTrack::new(model.parameters.discrete_track_parameters())?;
+        let s = model.distance_rolled(t);
+        let f = track.static_flexibility(s);
+        let direct = 0.5 * (f[0][0] + f[1][1]);
+        let cross = 0.5 * (f[0][1] + f[1][0]);
+        let (f_s, f_a) = (direct + cross, direct - cross);
+        if !(f_s > 0.0 && f_a > f_s && f_s.is_finite() && f_a.is_finite()) {
+            return Err(ModelError::Equilibrium(format!(
+                "the discrete track's static flexibility under the wheels (in-phase \
+                 {f_s:.6e}, anti-phase {f_a:.6e} m/N) is not positive with the anti-phase \
+                 one larger (a load on one rail lifting the other)"
+            )));
+        }
+        let mut stand_in = model.clone();
+        let p = &mut stand_in.parameters;
+        p.pad_stiffness = 2.0 / f_s;
+        p.ballast_stiffness = 2.0 / f_s;
+        p.ballast_half_distance =
+            p.rail_seat_half_distance / (1.0 + 2.0 * (f_a - f_s) / f_s).sqrt();
+        let equilibrium = static_equilibrium(&mut stand_in, t)?;
+        model.suspension_reference = stand_in.suspension_reference;
+        let forces = stand_in.forces(t, &equilibrium.state);
+        let loads = forces.contact.map(|c| c.normal_force);
+        track.set_static(s, loads)?;
+        let saved = vec![0.0; track.state_len()];
+        let mut coupling = Self {
+            track,
+            acceleration: [0.0; 2],
+            loads,
+            saved,
+            saved_scheme: [0.0; 4],
+        };
+        let mut state = equilibrium.state;
+        coupling.mirror(&mut state);
+        let rails = coupling.track.rail_under_wheels();
+        let motion = WheelsetMotion::of(&state);
+        let suspension = [model.inputs.suspension(0, t), model.inputs.suspension(1, t)];
+        let inputs = model.contact_inputs(s);
+        let sides = [0, 1].map(|i| {
+            let rail = RailMotion {
+                z: rails[i].displacement,
+                v: rails[i].velocity,
+            };
+            model.wheel_side::<FoldedContact>(i, &motion, rail, inputs[i], suspension[i])
+        });
+        coupling.acceleration = model.wheelset_accelerations(motion.phi, &sides);
+        Ok((coupling, state))
+    }
+
+    /// The coupling around a track built at rest, for a restore that sets the track's and
+    /// the scheme's state next ([`Self::restore`]).
+    pub fn from_track(track: DiscreteTrack) -> Self {
+        let saved = vec![0.0; track.state_len()];
+        Self {
+            track,
+            acceleration: [0.0; 2],
+            loads: [0.0; 2],
+            saved,
+            saved_scheme: [0.0; 4],
+        }
+    }
+
+    /// Contact loads at the current state, N.
+    pub fn loads(&self) -> [f64; 2] {
+        self.loads
+    }
+
+    /// The sleeper nearest the wheels now.
+    pub fn sleeper(&self) -> SleeperState {
+        self.track.sleeper_nearest_wheels()
+    }
+
+    /// Writes the rail under each wheel and the nearest sleeper into the state's track
+    /// entries.
+    fn mirror(&self, x: &mut State) {
+        let rails = self.track.rail_under_wheels();
+        for i in 0..2 {
+            x[Z_RL + i] = rails[i].displacement;
+            x[DOF + Z_RL + i] = rails[i].velocity;
+        }
+        let sleeper = self.track.sleeper_nearest_wheels();
+        x[Z_S] = sleeper.bounce;
+        x[PHI_S] = sleeper.roll;
+        x[DOF + Z_S] = sleeper.bounce_velocity;
+        x[DOF + PHI_S] = sleeper.roll_velocity;
+    }
+
+    /// Saves the track and scheme state into the preallocated buffer (no allocation).
+    pub fn checkpoint(&mut self) {
+        self.track.write_state(&mut self.saved);
+        self.saved_scheme = [
+            self.acceleration[0],
+            self.acceleration[1],
+            self.loads[0],
+            self.loads[1],
+        ];
+    }
+
+    /// Goes back to the last [`Self::checkpoint`].
+    pub fn rollback(&mut self) -> Result<(), TrackError> {
+        self.track.read_state(&self.saved)?;
+        let [a0, a1, n0, n1] = self.saved_scheme;
+        self.acceleration = [a0, a1];
+        self.loads = [n0, n1];
+        Ok(())
+    }
+
+    /// The scheme's own state beyond the track's: accelerations and loads (4 words).
+    pub fn scheme_state(&self) -> [f64; 4] {
+        [
+            self.acceleration[0],
+            self.acceleration[1],
+            self.loads[0],
+            self.loads[1],
+        ]
+    }
+
+    /// Restores [`Self::scheme_state`] and the track's state words.
+    pub fn restore(&mut self, scheme: [f64; 4], track: &[f64]) -> Result<(), TrackError> {
+        if !scheme.iter().all(|v| v.is_finite()) {
+            return Err(TrackError::Step(format!(
+                "scheme state {scheme:?} is not finite"
+            )));
+        }
+        self.track.read_state(track)?;
+        self.acceleration = [scheme[0], scheme[1]];
+        self.loads = [scheme[2], scheme[3]];
+        Ok(())
+    }
+
+    /// The end state of the step for the non-contact acceleration `g`.
+    #[allow(clippy::too_many_arguments)]
+    fn trial(
+        &self,
+        model: &WheelsetTrack,
+        prediction: &StepPrediction,
+        start: &WheelsetMotion,
+        h: f64,
+        t_next: f64,
+        s_next: f64,
+        g: [f64; 2],
+    ) -> Result<Trial, TrackError> {
+        let e = model.contact_influence();
+        let arms = [model.wheels[0].arm, model.wheels[1].arm];
+        let c = 0.25 * h * h;
+        let a0 = self.acceleration;
+        let q0 = [start.z, start.phi];
+        let v0 = [start.v, start.omega];
+        // Non-contact part of the end position, then the contact points' compliance.
+        let q_free = [0, 1].map(|k| q0[k] + h * v0[k] + c * (a0[k] + g[k]));
+        let inputs = model.contact_inputs(s_next);
+        let mut d = [0.0; 2];
+        let mut a = prediction.compliance;
+        let mut k_h = [0.0; 2];
+        for i in 0..2 {
+            let wheel_free = q_free[0] + arms[i] * q_free[1];
+            d[i] = prediction.unloaded[i] - wheel_free - inputs[i];
+            for (j, column) in e.iter().enumerate() {
+                a[i][j] += c * (column[0] + arms[i] * column[1]);
+            }
+            k_h[i] = model.wheels[i].hertz.k_h;
+        }
+        let (loads, _) = solve_contact(k_h, d, a, self.loads)?;
+        let contact = [0, 1].map(|k| e[0][k] * loads[0] + e[1][k] * loads[1]);
+        let q = [0, 1].map(|k| q_free[k] + c * contact[k]);
+        let v = [0, 1].map(|k| v0[k] + 0.5 * h * (a0[k] + g[k] + contact[k]));
+        let motion = WheelsetMotion {
+            z: q[0],
+            phi: q[1],
+            v: v[0],
+            omega: v[1],
+        };
+        let rail = prediction.displacement(loads);
+        let sides: [WheelSide<()>; 2] = [0, 1].map(|i| {
+            let suspension = model.inputs.suspension(i, t_next);
+            let rail = RailMotion { z: rail[i], v: 0.0 };
+            model.wheel_side::<FoldedContact>(i, &motion, rail, inputs[i], suspension)
+        });
+        let acceleration = model.wheelset_accelerations(q[1], &sides);
+        let normal = [sides[0].normal, sides[1].normal];
+        let residual =
+            [0, 1].map(|k| acceleration[k] - (e[0][k] * normal[0] + e[1][k] * normal[1]) - g[k]);
+        Ok(Trial {
+            q,
+            v,
+            loads,
+            acceleration,
+            residual,
+        })
+    }
+
+    /// One step of `h` s from `(t, x)` to `t_next` (the step's end time; `h` the nominal
+    /// step, so that the track's step coefficients stay the same while the internal times
+    /// round differently).
+    pub fn step(
+        &mut self,
+        model: &WheelsetTrack,
+        t_next: f64,
+        h: f64,
+        x: &mut State,
+    ) -> Result<(), TrackError> {
+        let s_next = model.distance_rolled(t_next);
+        let prediction = self.track.prepare_step(h, s_next)?;
+        let start = WheelsetMotion::of(x);
+        // Non-contact acceleration at the start as the first guess.
+        let e = model.contact_influence();
+        let mut g = [0, 1]
+            .map(|k| self.acceleration[k] - (e[0][k] * self.loads[0] + e[1][k] * self.loads[1]));
+        let run = |g: [f64; 2]| self.trial(model, &prediction, &start, h, t_next, s_next, g);
+        let mut trial = run(g)?;
+        // Scale of the accelerations: gravity-like (the static load per mass) or larger.
+        let scale = (e[0][0] * (self.loads[0].abs() + self.loads[1].abs()))
+            .max(g[0].abs() + g[1].abs())
+            .max(1.0);
+        let tolerance = 1e-12 * scale;
+        let mut jacobian_inverse: Option<[[f64; 2]; 2]> = None;
+        let mut converged = false;
+        for _ in 0..MAX_ITERATIONS {
+            let r = trial.residual;
+            if r[0].abs().max(r[1].abs()) <= tolerance {
+                converged = true;
+                break;
+            }
+            let inverse = match jacobian_inverse {
+                Some(j) => j,
+                None => {
+                    // dR/dg by forward differences (R = g_new(g) - g), once per step.
+                    let mut j = [[0.0; 2]; 2];
+                    for k in 0..2 {
+                        let dg = 1e-6 * (g[k].abs() + 1.0);
+                        let mut gk = g;
+                        gk[k] += dg;
+                        let rk = run(gk)?.residual;
+                        for (row, value) in j.iter_mut().zip(rk.iter().zip(r.iter())) {
+                            row[k] = (value.0 - value.1) / dg;
+                        }
+                    }
+                    let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
+                    let inverse = if det.is_finite() && det.abs() > 1e-12 {
+                        [
+                            [j[1][1] / det, -j[0][1] / det],
+                            [-j[1][0] / det, j[0][0] / det],
+                        ]
+                    } else {
+                        [[-1.0, 0.0], [0.0, -1.0]]
+                    };
+                    jacobian_inverse = Some(inverse);
+                    inverse
+                }
+            };
+            g = [0, 1].map(|k| g[k] - (inverse[k][0] * r[0] + inverse[k][1] * r[1]));
+            trial = run(g)?;
+        }
+        if !converged {
+            return Err(TrackError::Contact(format!(
+                "the wheelset's step did not converge in {MAX_ITERATIONS} iterations \
+                 (residual {:?} m/s^2)",
+                trial.residual
+            )));
+        }
+        self.track.finish_step(trial.loads)?;
+        self.acceleration = trial.acceleration;
+        self.loads = trial.loads;
+        x[Z_W] = trial.q[0];
+        x[PHI_W] = trial.q[1];
+        x[DOF + Z_W] = trial.v[0];
+        x[DOF + PHI_W] = trial.v[1];
+        self.mirror(x);
+        Ok(())
+    }
+
+    /// Advances `(t, x)` to `t_end` in `n` equal steps of `h = (t_end - t) / n`
+    /// (`n` from the caller, checked against its cap). On error `(t, x)` stay at the last
+    /// completed step.
+    pub fn advance(
+        &mut self,
+        model: &WheelsetTrack,
+        t: &mut f64,
+        x: &mut State,
+        t_end: f64,
+        n: u64,
+    ) -> Result<(), crate::solver::SolverError> {
+        let t0 = *t;
+        let h = (t_end - t0) / n as f64;
+        for i in 0..n {
+            let t_next = if i + 1 == n {
+                t_end
+            } else {
+                (t0 + (i + 1) as f64 * h).min(t_end)
+            };
+            let mut next = *x;
+            self.step(model, t_next, h, &mut next)
+                .map_err(|e| track_error(*t, e))?;
+            if !next.iter().all(|v| v.is_finite()) {
+                return Err(crate::solver::SolverError::NonFiniteState { last_good_time: *t });
+            }
+            *x = next;
+            *t = t_next;
+        }
+        Ok(())
+    }
+}
