@@ -47,11 +47,15 @@ const RAD_PER_S: UnitDefinition = unit("rad/s", 0, 0, -1, 1);
 const RAD_PER_S2: UnitDefinition = unit("rad/s2", 0, 0, -2, 1);
 const PER_M: UnitDefinition = unit("1/m", 0, -1, 0, 0);
 const M_PER_N1_3: UnitDefinition = named_only("m/N(1/3)");
+const M2: UnitDefinition = unit("m2", 0, 2, 0, 0);
+const M4: UnitDefinition = unit("m4", 0, 4, 0, 0);
+const KG_PER_M3: UnitDefinition = unit("kg/m3", 1, -3, 0, 0);
+const HZ: UnitDefinition = unit("Hz", 0, 0, -1, 0);
 
 /// Every unit a variable of WheelRail uses, and only those (a test checks both ways).
 pub static UNITS: &[UnitDefinition] = &[
     M, M_PER_S, M_PER_S2, S, KG, KG_M2, N, N_PER_M, N_S_PER_M, N_PER_M1_5, PA, RAD, RAD_PER_S,
-    RAD_PER_S2, PER_M, M_PER_N1_3,
+    RAD_PER_S2, PER_M, M_PER_N1_3, M2, M4, KG_PER_M3, HZ,
 ];
 
 /// Every unit a variable of Vehicle.fmu uses, and only those.

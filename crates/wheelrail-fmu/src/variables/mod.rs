@@ -18,8 +18,10 @@ use std::path::PathBuf;
 use fmi2_export::slave::*;
 use wheelrail::model::hertz::HertzContact;
 use wheelrail::model::outputs::Outputs;
-use wheelrail::model::params::{Parameters, StaticLoads};
+use wheelrail::model::params::{Parameters, StaticLoads, TrackModelKind};
+use wheelrail::model::system::ModelError;
 use wheelrail::model::system::{Inputs, STATES};
+use wheelrail::model::track::TrackError;
 use wheelrail::simulation::{Simulation, SolverSettings};
 use wheelrail::solver::SolverError;
 
@@ -119,6 +121,53 @@ pub fn guid() -> String {
 }
 
 const LEFT_RIGHT: [&str; 2] = ["left", "right"];
+
+/// Why Model Exchange refuses the discrete track.
+const TRACK_MODEL_EXCHANGE: &str = "track.model = 1 (the discretely supported track) is not \
+    available in Model Exchange: FMI 2.0 fixes the number of continuous states, and Model \
+    Exchange carries the lumped track's 12 (docs/model_exchange.md); use track.model = 0, or \
+    Co-Simulation for the discrete track";
+
+/// The FMI name of a discrete-track parameter field (`DiscreteTrackParameters`, with the
+/// per-support values shared with the lumped track).
+fn track_parameter_name(field: &str) -> &'static str {
+    match field {
+        "rail_young_modulus" => "track.rail.young_modulus",
+        "rail_shear_modulus" => "track.rail.shear_modulus",
+        "rail_density" => "track.rail.density",
+        "rail_area" => "track.rail.area",
+        "rail_second_moment" => "track.rail.second_moment",
+        "rail_shear_coefficient" => "track.rail.shear_coefficient",
+        "sleeper_spacing" => "track.sleeper_spacing",
+        "sleepers" => "track.sleepers",
+        "pad_stiffness" => "pad.stiffness",
+        "pad_damping" => "pad.damping",
+        "sleeper_mass" => "sleeper.mass",
+        "sleeper_roll_inertia" => "sleeper.roll_inertia",
+        "rail_seat_half_distance" => "geometry.d_r",
+        "ballast_half_distance" => "geometry.d_b",
+        "ballast_stiffness" => "ballast.stiffness",
+        "ballast_damping" => "ballast.damping",
+        "wheel_start" => "track.wheel_start",
+        "observation_position" => "track.observation_position",
+        "elements_per_span" => "track.elements_per_span",
+        "mode_cutoff_frequency" => "track.mode_cutoff_frequency",
+        _ => "track.model (a discrete-track parameter)",
+    }
+}
+
+/// A model error as the FMU reports it: discrete-track parameter errors by FMI name.
+fn model_error_message(e: &ModelError) -> String {
+    match e {
+        ModelError::Track(TrackError::Parameter(p)) => format!(
+            "parameter {} = {}: {} (track.model = 1)",
+            track_parameter_name(p.field),
+            p.value,
+            p.requirement
+        ),
+        e => e.to_string(),
+    }
+}
 
 /// The WheelRail FMU instance's model side.
 #[derive(Debug, Clone)]
@@ -238,6 +287,7 @@ impl WheelRailSlave {
     fn ensure_simulation(&mut self) -> Result<&mut Simulation, SlaveError> {
         if self.simulation.is_none() {
             self.check_profile_paths()?;
+            self.check_track_interface().map_err(SlaveError::new)?;
             let sim = Simulation::with_inputs(
                 self.config.effective_parameters(),
                 &self.config.solver,
@@ -245,12 +295,83 @@ impl WheelRailSlave {
                 self.start_time,
                 self.inputs,
             )
-            .map_err(|e| SlaveError::new(e.to_string()))?;
+            .map_err(|e| SlaveError::new(model_error_message(&e)))?;
             self.simulation = Some(sim);
             self.cached = None;
         }
         let sim = self.simulation.as_mut().expect("built above");
         Ok(sim)
+    }
+
+    /// Model Exchange fixes the lumped track's 12 states (FMI 2.0 fixes the number of
+    /// continuous states in the model description): the discrete track is refused there,
+    /// naming track.model (docs/model_exchange.md).
+    fn check_track_interface(&self) -> Result<(), String> {
+        if self.is_model_exchange() && self.config.parameters.track_model != TrackModelKind::Lumped
+        {
+            return Err(TRACK_MODEL_EXCHANGE.to_string());
+        }
+        Ok(())
+    }
+
+    /// Setter of `track.model`: 0 lumped, 1 discrete; refused in Model Exchange for 1.
+    fn set_track_model(&mut self, code: i32) -> Result<(), String> {
+        let kind = TrackModelKind::from_code(code)
+            .ok_or_else(|| format!("track.model = {code}: must be 0 (lumped) or 1 (discrete)"))?;
+        if kind != TrackModelKind::Lumped && self.is_model_exchange() {
+            return Err(TRACK_MODEL_EXCHANGE.to_string());
+        }
+        self.set_fixed(|c| c.parameters.track_model = kind)
+    }
+
+    /// Force of rail `i` on the sleeper nearest the wheel through its pad, N, positive in
+    /// compression (downward on the sleeper); the lumped track's one sleeper. NaN before
+    /// the simulation is built.
+    fn support_force(&self, i: usize) -> f64 {
+        let Some(sim) = self.simulation.as_ref() else {
+            return f64::NAN;
+        };
+        match &sim.track {
+            Some(coupling) => coupling.sleeper().rail_seat_loads[i],
+            None => -sim.model.forces(sim.time(), sim.state()).pad_on_sleeper[i],
+        }
+    }
+
+    /// Rail `i`'s displacement at the observation point `track.observation_position`, m;
+    /// the lumped track's rail (it has no extent along the track). NaN before the
+    /// simulation is built.
+    fn rail_observation(&self, i: usize) -> f64 {
+        let Some(sim) = self.simulation.as_ref() else {
+            return f64::NAN;
+        };
+        match &sim.track {
+            Some(coupling) => coupling.track.observation()[i].displacement,
+            None => sim.state()[wheelrail::model::system::Z_RL + i],
+        }
+    }
+
+    /// Rate of [`Self::support_force`] on the lumped track (the discrete track refuses
+    /// output derivatives before this is read), N/s: `-(k_rz (v_r - v_seat) + c_rz (a_r -
+    /// a_seat))` from the right-hand side.
+    fn support_force_rate(&self, i: usize) -> f64 {
+        use wheelrail::model::system::{DOF, PHI_S, Z_RL, Z_S};
+        let Some(sim) = self.simulation.as_ref() else {
+            return f64::NAN;
+        };
+        let p = &sim.model.parameters;
+        let (x, dx) = (sim.state(), sim.model.derivative(sim.time(), sim.state()));
+        let side = 1.0 - 2.0 * i as f64;
+        let seat_v = x[DOF + Z_S] + side * p.rail_seat_half_distance * x[DOF + PHI_S];
+        let seat_a = dx[DOF + Z_S] + side * p.rail_seat_half_distance * dx[DOF + PHI_S];
+        -(p.pad_stiffness * (x[DOF + Z_RL + i] - seat_v)
+            + p.pad_damping * (dx[DOF + Z_RL + i] - seat_a))
+    }
+
+    /// Rate of [`Self::rail_observation`] on the lumped track: the rail's velocity, m/s.
+    fn rail_observation_rate(&self, i: usize) -> f64 {
+        self.simulation.as_ref().map_or(f64::NAN, |sim| {
+            sim.state()[wheelrail::model::system::DOF + wheelrail::model::system::Z_RL + i]
+        })
     }
 
     /// A relative profile file name resolves against the FMU's resources directory only:
@@ -296,8 +417,9 @@ impl WheelRailSlave {
     }
 
     /// Logs (category logContact) each wheel whose contact differs from the last recorded
-    /// one, `when` saying when ("by t = 0.1 s"), and records `contact`.
-    fn record_contact(&mut self, contact: [bool; 2], when: &str, log: &mut dyn Log) {
+    /// one, `when` saying when ("by t = 0.1 s", formatted only for a message: doStep
+    /// allocates nothing otherwise), and records `contact`.
+    fn record_contact(&mut self, contact: [bool; 2], when: impl Fn() -> String, log: &mut dyn Log) {
         for (i, side) in LEFT_RIGHT.iter().enumerate() {
             let now = contact[i];
             if now != self.last_contact[i] && log.enabled("logContact") {
@@ -305,7 +427,7 @@ impl WheelRailSlave {
                 log.log(
                     Severity::Info,
                     "logContact",
-                    &format!("{side} wheel {what} contact {when}"),
+                    &format!("{side} wheel {what} contact {}", when()),
                 );
             }
             self.last_contact[i] = now;
@@ -396,6 +518,13 @@ impl CoSimSlave for WheelRailSlave {
         self.refresh_outputs().map_err(|e| e.message)?;
         if purpose == Purpose::Rate && self.rates.is_none() {
             let sim = self.simulation.as_ref().expect("refreshed");
+            if sim.track.is_some() {
+                return Err(format!(
+                    "output derivatives of {} are not available with track.model = 1 (the \
+                     discrete track is stepped, not an ODE right-hand side)",
+                    row.meta.name
+                ));
+            }
             // docs/model.md section 6.3: the outputs' first time derivatives.
             self.rates = Some(sim.model.output_rates(sim.time(), sim.state()));
         }
@@ -477,6 +606,10 @@ impl CoSimSlave for WheelRailSlave {
             sim.integrator.clone(),
             self.inputs,
         );
+        if let Some(coupling) = sim.track.as_mut() {
+            // Into its preallocated buffer: no allocation per step.
+            coupling.checkpoint();
+        }
         let start = sim.time();
         let before = sim.rhs_evaluations();
         let result = sim.advance_to(target_time);
@@ -505,6 +638,10 @@ impl CoSimSlave for WheelRailSlave {
             if let Some(sim) = self.simulation.as_mut() {
                 sim.set_time_and_state(time, state);
                 sim.integrator = integrator;
+                if let Some(coupling) = sim.track.as_mut() {
+                    // The saved words come from this track: restoring cannot fail.
+                    let _ = coupling.rollback();
+                }
                 sim.model.inputs = Inputs {
                     reference_time: time,
                     ..inputs
@@ -550,7 +687,7 @@ impl CoSimSlave for WheelRailSlave {
         self.last_good = self.cached;
         let o = self.out();
         let contact = [o.wheels[0].in_contact, o.wheels[1].in_contact];
-        self.record_contact(contact, &format!("by t = {reached} s"), log);
+        self.record_contact(contact, || format!("by t = {reached} s"), log);
         Ok(())
     }
 

@@ -237,7 +237,7 @@ impl WheelRailSlave {
             forces.contact[0].in_contact(),
             forces.contact[1].in_contact(),
         ];
-        self.record_contact(contact, &format!("at t = {t} s"), log);
+        self.record_contact(contact, || format!("at t = {t} s"), log);
         Ok(())
     }
 

@@ -191,11 +191,11 @@ macro_rules! wheel_outputs {
             .output().unit("m").get_rate(output!(wheels[$i].wheel_z));
         $t.real(1012 + $i, concat!("wheel.", $side, ".v"), "Vertical velocity of the wheel at the contact point.")
             .output().unit("m/s").get_rate(output!(wheels[$i].wheel_v));
-        $t.real(1030 + $i, concat!("rail.", $side, ".z"), "Rail vertical displacement (seed: z_rL/z_rR, fig. 6).")
+        $t.real(1030 + $i, concat!("rail.", $side, ".z"), "Rail vertical displacement (seed: z_rL/z_rR, fig. 6); with track.model = 1 the rail under the wheel.")
             .output().unit("m").get_rate(output!(wheels[$i].rail_z));
         $t.real(1032 + $i, concat!("rail.", $side, ".v"), "Rail vertical velocity.")
             .output().unit("m/s").get_rate(output!(wheels[$i].rail_v));
-        $t.real(1040 + $i, concat!("sleeper.", $side, ".z"), "Sleeper displacement under the rail seat (seed: z_sL/z_sR, fig. 7).")
+        $t.real(1040 + $i, concat!("sleeper.", $side, ".z"), "Sleeper displacement under the rail seat (seed: z_sL/z_sR, fig. 7); with track.model = 1 of the sleeper nearest the wheels.")
             .output().unit("m").get_rate(output!(wheels[$i].sleeper_z));
         $t.real(1050 + $i, concat!("suspension.", $side, ".F"), "Force the primary suspension exerts on the bogie frame, upward positive (static load + spring + damper).")
             .output().unit("N").depends_on(&[$bogie_z, $bogie_v])
@@ -225,9 +225,10 @@ macro_rules! wheel_outputs {
 
 #[rustfmt::skip]
 fn declare(t: &mut Rows<WheelRailSlave>) {
-    // Version 3: the state is the table's (rows, internal fields) plus the simulation
-    // block of `super::state`, with the measured profiles' samples embedded.
-    t.state_version(3);
+    // Version 4: the state is the table's (rows, internal fields) plus the simulation
+    // block of `super::state`, with the measured profiles' samples and the discrete
+    // track's state embedded.
+    t.state_version(4);
 
     // ---------------------------------------------------------------- parameters
     t.real(1, "vehicle.speed", "Forward speed v (seed: v). Tunable: may change between steps; the distance rolled stays continuous. The creep damping of the roll grows as 1/v: the RK4 stability constraint (see solver.rk4_step) bounds the speed from below for a given step (0.013 m/s at the default 1e-5 s).")
@@ -377,6 +378,59 @@ fn declare(t: &mut Rows<WheelRailSlave>) {
         .get(|s| match s.config.parameters.coupling_mode { CouplingMode::Standalone => 0, CouplingMode::Coupled => 1 })
         .set(|s, v| s.set_fixed(|c| c.parameters.coupling_mode = if v == 1 { CouplingMode::Coupled } else { CouplingMode::Standalone }));
 
+    t.real(86, "solver.track_step", "Fixed internal step over the discretely supported track (track.model = 1): the track is stepped exactly, the wheelset by the trapezoidal rule with the contact solved implicitly at the step's end (docs/track.md, section 8); each communication step is split into equal steps of at most this length. Not used with track.model = 0.")
+        .parameter().unit("s").range(1e-7, 1e-3)
+        .source("docs/track.md, section 3.2: the 0.3 mm flat's peak at 80 km/h within 0.1 % at 5e-5 s")
+        .access(config!(solver.track_step));
+
+    // ---------------------------------------------------------------- the discrete track
+    const RAIL: &str = "UIC 60 / 60E1 rail: UIC leaflet 861-3, EN 13674-1 (docs/track.md, section 1.2)";
+    t.integer(300, "track.model", "0: the lumped track (one rail mass per side on one pad, one sleeper on the ballast; the seed's); 1: each rail a Timoshenko beam on discrete supports (pad, sleeper, ballast per sleeper), a ring of track.sleepers spans (docs/track.md). With 1, rail.*.z/v are the rail under each wheel, sleeper.* the sleeper nearest the wheels; the pads, sleepers and ballast per support are pad.*, sleeper.*, ballast.*, geometry.d_r, geometry.d_b. Model Exchange constraint: 1 is refused in Model Exchange (FMI 2.0 fixes the number of states: Model Exchange keeps the lumped track's 12).")
+        .parameter().range(0, 1).source("docs/model.md, section 1; docs/track.md")
+        .get(|s| s.config.parameters.track_model.code())
+        .set(|s, v| s.set_track_model(v));
+    t.integer(301, "track.sleepers", "Number of sleepers of the modelled ring track (track.model = 1): periodic, so the wheels never reach an end; 32 make transients and receptances independent of the length. Bounds the set-up's work and memory (each sleeper adds a wave's eigenproblem and its modes).")
+        .parameter().range(4, 256).source("docs/track.md, section 3")
+        .get(|s| s.config.parameters.discrete_track.sleepers as i32)
+        .set(|s, v| s.set_fixed(|c| c.parameters.discrete_track.sleepers = v.max(0) as usize));
+    t.real(302, "track.sleeper_spacing", "Distance between sleepers (track.model = 1).")
+        .parameter().unit("m").range(0.05, 5.0).source("Zhai, Wang, Lin, JSV 270 (2004), the source of the support values")
+        .access(config!(parameters.discrete_track.sleeper_spacing));
+    t.real(303, "track.rail.young_modulus", "Young's modulus E of the rail steel (track.model = 1).")
+        .parameter().unit("Pa").range(1e9, 1e12).source("seed Table 1; EN 13674-1 rail steel")
+        .access(config!(parameters.discrete_track.rail_young_modulus));
+    t.real(304, "track.rail.shear_modulus", "Shear modulus G of the rail steel (track.model = 1).")
+        .parameter().unit("Pa").range(1e9, 1e12).source("seed Table 1")
+        .access(config!(parameters.discrete_track.rail_shear_modulus));
+    t.real(305, "track.rail.density", "Density of the rail steel (track.model = 1); with track.rail.area the rail weighs 60.37 kg/m.")
+        .parameter().unit("kg/m3").range(1e3, 2e4).source("structural steel, 7850 kg/m3 (UIC 60: 60.34 kg/m)")
+        .access(config!(parameters.discrete_track.rail_density));
+    t.real(306, "track.rail.area", "Cross-section area A of the rail (track.model = 1).")
+        .parameter().unit("m2").range(1e-4, 0.1).source(RAIL)
+        .access(config!(parameters.discrete_track.rail_area));
+    t.real(307, "track.rail.second_moment", "Second moment of area I of the rail about its horizontal axis (track.model = 1).")
+        .parameter().unit("m4").range(1e-7, 1e-3).source(RAIL)
+        .access(config!(parameters.discrete_track.rail_second_moment));
+    t.real(308, "track.rail.shear_coefficient", "Timoshenko shear coefficient kappa of the rail section (track.model = 1).")
+        .parameter().range(0.01, 1.0).source("D. Thompson, Railway Noise and Vibration, Elsevier 2009, ch. 3 (UIC 60); Knothe and Grassie, VSD 22 (1993): 0.34-0.4")
+        .access(config!(parameters.discrete_track.rail_shear_coefficient));
+    t.real(309, "track.wheel_start", "Position of the wheels at the start relative to the sleepers, from sleeper 0 in the direction of travel (track.model = 1): 0 = over a sleeper, half the spacing = mid-span. Cross-constraint: must lie in [0, track.sleeper_spacing).")
+        .parameter().unit("m").range(0.0, 5.0).source("default over a sleeper (docs/track.md, section 1.2)")
+        .access(config!(parameters.discrete_track.wheel_start));
+    t.real(310, "track.observation_position", "Fixed point of the track where rail.*.z_observation is taken, from sleeper 0 (track.model = 1). Cross-constraint: must lie on the ring, in [0, track.sleepers x track.sleeper_spacing).")
+        .parameter().unit("m").range(0.0, 1280.0).source("default mid-span half way round the default ring (docs/track.md, section 1.2)")
+        .access(config!(parameters.discrete_track.observation_position));
+    t.integer(311, "track.elements_per_span", "Timoshenko finite elements per span of each rail (track.model = 1).")
+        .parameter().range(1, 32).source("docs/track.md, section 3: the impact peak within 0.04 % from 4 to 24")
+        .get(|s| s.config.parameters.discrete_track.elements_per_span as i32)
+        .set(|s, v| s.set_fixed(|c| c.parameters.discrete_track.elements_per_span = v.max(0) as usize));
+    t.real(312, "track.mode_cutoff_frequency", "Highest natural frequency of the track modes kept (track.model = 1); the modes above keep their static flexibility (track.static_correction).")
+        .parameter().unit("Hz").range(1.0, 50000.0).source("docs/track.md, section 3.2")
+        .access(config!(parameters.discrete_track.mode_cutoff_frequency));
+    t.boolean(313, "track.static_correction", "Add the static flexibility of the modes above the cutoff (the mode-acceleration method), so that static deflections are exact whatever the cutoff (track.model = 1).")
+        .parameter().source("docs/track.md, section 2.3")
+        .access(config!(parameters.discrete_track.static_correction));
+
     wheel_rows!(t, 0, left, "left", 100);
     wheel_rows!(t, 1, right, "right", 200);
 
@@ -450,10 +504,18 @@ fn declare(t: &mut Rows<WheelRailSlave>) {
         .output().unit("m/s").get_rate(output!(wheelset_v));
     t.real(1023, "wheelset.omega", "Wheelset roll rate.")
         .output().unit("rad/s").get_rate(output!(wheelset_omega));
-    t.real(1042, "sleeper.z", "Sleeper bounce z_s (centre).")
+    t.real(1042, "sleeper.z", "Sleeper bounce z_s (centre); with track.model = 1 of the sleeper nearest the wheels.")
         .output().unit("m").get_rate(output!(sleeper_z));
-    t.real(1043, "sleeper.phi", "Sleeper roll phi_s (seed: phi_s, fig. 7c).")
+    t.real(1043, "sleeper.phi", "Sleeper roll phi_s (seed: phi_s, fig. 7c); with track.model = 1 of the sleeper nearest the wheels.")
         .output().unit("rad").get_rate(output!(sleeper_phi));
+    t.real(1046, "sleeper.left.support_force", "Force of the left rail on the sleeper through its pad, positive in compression (downward on the sleeper): with track.model = 1 that of the sleeper nearest the wheels (docs/track.md, section 6), with 0 of the one sleeper.")
+        .output().unit("N").get_rate((|s| s.support_force(0), |s| s.support_force_rate(0)));
+    t.real(1047, "sleeper.right.support_force", "Force of the right rail on the sleeper through its pad, positive in compression (see sleeper.left.support_force).")
+        .output().unit("N").get_rate((|s| s.support_force(1), |s| s.support_force_rate(1)));
+    t.real(1098, "rail.left.z_observation", "Left rail displacement at the fixed point track.observation_position (track.model = 1); with track.model = 0 the rail mass's, rail.left.z (the lumped rail has no extent along the track).")
+        .output().unit("m").get_rate((|s| s.rail_observation(0), |s| s.rail_observation_rate(0)));
+    t.real(1099, "rail.right.z_observation", "Right rail displacement at the fixed point track.observation_position (see rail.left.z_observation).")
+        .output().unit("m").get_rate((|s| s.rail_observation(1), |s| s.rail_observation_rate(1)));
     t.real(1095, "track.distance", "Distance rolled s (integral of the speed).")
         .output().unit("m").get_rate(output!(distance));
 

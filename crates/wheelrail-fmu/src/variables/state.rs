@@ -12,6 +12,9 @@
 //! | integrator DOPRI5 | `u8` 0/1 |
 //! | DOPRI5 only: its controller (suggestion flag, suggested step, PI memory, counters: words 5..11 of `Dopri5::to_words`) | 6 x `u64` |
 //! | per wheel: measured profile samples n (0: none), n angles, n deviations | `u64` + 2n x `f64` |
+//! | discrete track (track.model = 1) | `u8` 0/1; the rest only when 1 |
+//! | its scheme: wheelset accelerations, contact loads | 4 x `f64` |
+//! | its state words n (position, loads, modal state: `DiscreteTrack::write_state`), the words | `u64` + n x `f64` |
 
 use std::sync::Arc;
 
@@ -56,6 +59,21 @@ pub(super) fn save(s: &WheelRailSlave, out: &mut StateWriter) {
                 for v in m.angles().iter().chain(m.deviations()) {
                     out.f64(*v);
                 }
+            }
+        }
+    }
+    match &sim.track {
+        None => out.bool(false),
+        Some(coupling) => {
+            out.bool(true);
+            for v in coupling.scheme_state() {
+                out.f64(v);
+            }
+            let mut words = vec![0.0; coupling.track.state_len()];
+            coupling.track.write_state(&mut words);
+            out.u64(words.len() as u64);
+            for v in words {
+                out.f64(v);
             }
         }
     }
@@ -109,6 +127,21 @@ pub(super) fn restore(s: &mut WheelRailSlave, r: &mut StateReader<'_>) -> Result
             .map_err(|e| format!("{side} profile: {e}"))?;
         *profile = Some(Arc::new(m));
     }
+    let track = if r.bool()? {
+        let mut scheme = [0.0; 4];
+        for v in scheme.iter_mut() {
+            *v = r.f64()?;
+        }
+        // Checked against the bytes present before anything is allocated.
+        let n = r.count(8, "discrete track state")?;
+        let mut words = Vec::with_capacity(n);
+        for _ in 0..n {
+            words.push(r.f64()?);
+        }
+        Some((scheme, words))
+    } else {
+        None
+    };
     if !(time.is_finite() && s0.is_finite() && t0.is_finite()) {
         return Err("the state holds a non-finite time".into());
     }
@@ -131,6 +164,13 @@ pub(super) fn restore(s: &mut WheelRailSlave, r: &mut StateReader<'_>) -> Result
     .map_err(|e| e.to_string())?;
     sim.model.set_distance_rolled(t0, s0);
     sim.model.suspension_reference = reference;
+    match (sim.track.as_mut(), track) {
+        (None, None) => {}
+        (Some(coupling), Some((scheme, words))) => coupling
+            .restore(scheme, &words)
+            .map_err(|e| format!("discrete track: {e}"))?,
+        _ => return Err("the saved track is not the one track.model selects".into()),
+    }
     if let Integrator::Dopri5(dp) = &mut sim.integrator {
         // The settings come from the configuration, the controller memory from the state;
         // `from_words` validates both.
