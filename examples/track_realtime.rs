@@ -1,5 +1,6 @@
 //! Real-time ratios of the default passage (0.5 s at 50 km/h, the FMU's default scenario,
-//! in-process, communication steps of 1e-4 s as the default experiment) on both tracks,
+//! in-process, communication steps of 1e-4 s as the default experiment, and of 1e-3 s),
+//! on both tracks,
 //! one run each, and the peak normal loads of the default passage and of a 0.3 mm rounded
 //! flat at 80 km/h on both (docs/performance.md, docs/track.md section 8, docs/results.md).
 //!
@@ -13,7 +14,7 @@ use wheelrail::model::params::{Parameters, TrackModelKind};
 use wheelrail::simulation::{Simulation, SolverSettings};
 use wheelrail_fmu::variables::Config;
 
-fn run(name: &str, scenario: &str, parameters: Parameters, t_end: f64) {
+fn run(name: &str, scenario: &str, parameters: Parameters, t_end: f64, h: f64) {
     let resources = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("resources");
     let start = Instant::now();
     let mut sim = Simulation::new(
@@ -24,7 +25,6 @@ fn run(name: &str, scenario: &str, parameters: Parameters, t_end: f64) {
     )
     .expect("scenario builds");
     let setup = start.elapsed().as_secs_f64();
-    let h = 1e-4;
     let n = (t_end / h).round() as usize;
     let mut peak = [0.0f64; 2];
     for k in 1..=n {
@@ -36,10 +36,12 @@ fn run(name: &str, scenario: &str, parameters: Parameters, t_end: f64) {
     }
     let total = start.elapsed().as_secs_f64();
     println!(
-        "track={name} scenario={scenario} setup_s={setup:.4} stepping_s={:.4} \
-         real_time_ratio={:.2} peak_N_left={:.1} peak_N_right={:.1}",
+        "track={name} scenario={scenario} communication_step_s={h:e} setup_s={setup:.4} \
+         stepping_s={:.4} real_time_ratio={:.2} without_setup={:.2} peak_N_left={:.1} \
+         peak_N_right={:.1}",
         total - setup,
         t_end / total,
+        t_end / (total - setup),
         peak[0],
         peak[1]
     );
@@ -61,7 +63,9 @@ fn main() {
             track_model: kind,
             ..p.clone()
         };
-        run(name, "default_passage", with(&default), 0.5);
-        run(name, "flat_0.3mm_80kmh", with(&flat), 0.5);
+        for h in [1e-4, 1e-3] {
+            run(name, "default_passage", with(&default), 0.5, h);
+        }
+        run(name, "flat_0.3mm_80kmh", with(&flat), 0.5, 1e-4);
     }
 }

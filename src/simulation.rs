@@ -305,7 +305,7 @@ impl Simulation {
                     target: t_end,
                 });
             }
-            return coupling.advance(model, time, state, t_end, n);
+            return coupling.advance(model, time, state, t_end, n, rk4.step_size());
         }
         match integrator {
             Integrator::Rk4(rk4) => {

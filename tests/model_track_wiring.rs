@@ -103,7 +103,9 @@ fn discrete_track_starts_at_rest_on_its_static_flexibility() {
     let z0 = x[Z_W];
     sim.advance_to(0.05).unwrap();
     let x = *sim.state();
-    assert!((x[Z_W] - z0).abs() < 1e-4 * z0.abs(), "{} vs {z0}", x[Z_W]);
+    // (the flexibility rises away from the sleeper, 3 % over the 0.3 m to mid-span, with
+    // a kink over the sleeper: 5 mm change it by ~5e-4)
+    assert!((x[Z_W] - z0).abs() < 2e-3 * z0.abs(), "{} vs {z0}", x[Z_W]);
     assert!(x[DOF + Z_W].abs() < 1e-4, "{}", x[DOF + Z_W]);
     let o = sim.outputs();
     for i in 0..2 {

@@ -33,6 +33,9 @@ use super::system::{
 use super::track::wheel::solve_contact;
 use super::track::{DiscreteTrack, SleeperState, StepPrediction, TrackError, TrackModel};
 
+/// Words of [`DiscreteCoupling::scheme_state`].
+pub const SCHEME_WORDS: usize = 9;
+
 /// Cap on the chord Newton iterations of one step's wheelset solve.
 pub const MAX_ITERATIONS: usize = 50;
 
@@ -46,7 +49,10 @@ pub struct DiscreteCoupling {
     loads: [f64; 2],
     /// A saved track state (preallocated: [`Self::checkpoint`] allocates nothing).
     saved: Vec<f64>,
-    saved_scheme: [f64; 4],
+    saved_scheme: [f64; SCHEME_WORDS],
+    /// The chord iteration's inverse Jacobian and the step it is for (kept across steps:
+    /// `g` depends on the end state only weakly; refreshed when the iteration is slow).
+    chord: Option<(f64, [[f64; 2]; 2])>,
 }
 
 impl PartialEq for DiscreteCoupling {
@@ -72,6 +78,23 @@ struct Trial {
     acceleration: [f64; 2],
     /// `g_new - g`.
     residual: [f64; 2],
+    /// The rail under each wheel, `w_0 - G N`, m.
+    rail: [f64; 2],
+}
+
+/// The track's step for a communication step split into equal steps of `h`: the nominal
+/// step when `h` is it up to the rounding of the times (a communication step that is a
+/// multiple of it), else `h` rounded to 2^-24 relative. The track recomputes its step
+/// coefficients (a pass over every mode and element, ~50 times a step's work) whenever the
+/// step changes, and `(t_end - t) / n` differs in its last bits from one communication
+/// step to the next; the 6e-8 relative change of the step is far below the scheme's error.
+fn step_length(h: f64, nominal: f64) -> f64 {
+    if (h - nominal).abs() <= 1e-9 * nominal {
+        return nominal;
+    }
+    let bits = h.to_bits();
+    let half = 1u64 << 28;
+    f64::from_bits((bits + half) & !((half << 1) - 1))
 }
 
 fn track_error(time: f64, e: TrackError) -> crate::solver::SolverError {
@@ -123,7 +146,8 @@ impl DiscreteCoupling {
             acceleration: [0.0; 2],
             loads,
             saved,
-            saved_scheme: [0.0; 4],
+            saved_scheme: [0.0; SCHEME_WORDS],
+            chord: None,
         };
         let mut state = equilibrium.state;
         coupling.mirror(&mut state);
@@ -151,7 +175,8 @@ impl DiscreteCoupling {
             acceleration: [0.0; 2],
             loads: [0.0; 2],
             saved,
-            saved_scheme: [0.0; 4],
+            saved_scheme: [0.0; SCHEME_WORDS],
+            chord: None,
         }
     }
 
@@ -168,11 +193,22 @@ impl DiscreteCoupling {
     /// Writes the rail under each wheel and the nearest sleeper into the state's track
     /// entries.
     fn mirror(&self, x: &mut State) {
+        self.mirror_rails(x);
+        self.mirror_sleeper(x);
+    }
+
+    /// The rail under each wheel into the state.
+    fn mirror_rails(&self, x: &mut State) {
         let rails = self.track.rail_under_wheels();
         for i in 0..2 {
             x[Z_RL + i] = rails[i].displacement;
             x[DOF + Z_RL + i] = rails[i].velocity;
         }
+    }
+
+    /// The nearest sleeper into the state (at the end of an advance: outputs only; a probe
+    /// away from the wheels costs several passes over the modes, ~3 steps' work).
+    fn mirror_sleeper(&self, x: &mut State) {
         let sleeper = self.track.sleeper_nearest_wheels();
         x[Z_S] = sleeper.bounce;
         x[PHI_S] = sleeper.roll;
@@ -183,43 +219,53 @@ impl DiscreteCoupling {
     /// Saves the track and scheme state into the preallocated buffer (no allocation).
     pub fn checkpoint(&mut self) {
         self.track.write_state(&mut self.saved);
-        self.saved_scheme = [
-            self.acceleration[0],
-            self.acceleration[1],
-            self.loads[0],
-            self.loads[1],
-        ];
+        self.saved_scheme = self.scheme_state();
     }
 
     /// Goes back to the last [`Self::checkpoint`].
     pub fn rollback(&mut self) -> Result<(), TrackError> {
         self.track.read_state(&self.saved)?;
-        let [a0, a1, n0, n1] = self.saved_scheme;
-        self.acceleration = [a0, a1];
-        self.loads = [n0, n1];
+        self.set_scheme(self.saved_scheme);
         Ok(())
     }
 
-    /// The scheme's own state beyond the track's: accelerations and loads (4 words).
-    pub fn scheme_state(&self) -> [f64; 4] {
+    /// The scheme's own state beyond the track's ([`SCHEME_WORDS`] words): wheelset
+    /// accelerations, contact loads, the chord iteration's step (0: none) and inverse
+    /// Jacobian, which the next step's rounding depends on.
+    pub fn scheme_state(&self) -> [f64; SCHEME_WORDS] {
+        let (h, j) = self.chord.unwrap_or((0.0, [[0.0; 2]; 2]));
         [
             self.acceleration[0],
             self.acceleration[1],
             self.loads[0],
             self.loads[1],
+            h,
+            j[0][0],
+            j[0][1],
+            j[1][0],
+            j[1][1],
         ]
     }
 
+    fn set_scheme(&mut self, w: [f64; SCHEME_WORDS]) {
+        self.acceleration = [w[0], w[1]];
+        self.loads = [w[2], w[3]];
+        self.chord = (w[4] > 0.0).then_some((w[4], [[w[5], w[6]], [w[7], w[8]]]));
+    }
+
     /// Restores [`Self::scheme_state`] and the track's state words.
-    pub fn restore(&mut self, scheme: [f64; 4], track: &[f64]) -> Result<(), TrackError> {
+    pub fn restore(
+        &mut self,
+        scheme: [f64; SCHEME_WORDS],
+        track: &[f64],
+    ) -> Result<(), TrackError> {
         if !scheme.iter().all(|v| v.is_finite()) {
             return Err(TrackError::Step(format!(
                 "scheme state {scheme:?} is not finite"
             )));
         }
         self.track.read_state(track)?;
-        self.acceleration = [scheme[0], scheme[1]];
-        self.loads = [scheme[2], scheme[3]];
+        self.set_scheme(scheme);
         Ok(())
     }
 
@@ -281,6 +327,7 @@ impl DiscreteCoupling {
             loads,
             acceleration,
             residual,
+            rail,
         })
     }
 
@@ -308,9 +355,16 @@ impl DiscreteCoupling {
             .max(g[0].abs() + g[1].abs())
             .max(1.0);
         let tolerance = 1e-12 * scale;
-        let mut jacobian_inverse: Option<[[f64; 2]; 2]> = None;
+        let mut jacobian_inverse = match self.chord {
+            Some((step, j)) if step == h => Some(j),
+            _ => None,
+        };
         let mut converged = false;
-        for _ in 0..MAX_ITERATIONS {
+        for iteration in 0..MAX_ITERATIONS {
+            if iteration == 4 {
+                // Slow with the kept Jacobian: a new one at the current iterate.
+                jacobian_inverse = None;
+            }
             let r = trial.residual;
             if r[0].abs().max(r[1].abs()) <= tolerance {
                 converged = true;
@@ -346,6 +400,7 @@ impl DiscreteCoupling {
             g = [0, 1].map(|k| g[k] - (inverse[k][0] * r[0] + inverse[k][1] * r[1]));
             trial = run(g)?;
         }
+        self.chord = jacobian_inverse.map(|j| (h, j));
         if !converged {
             return Err(TrackError::Contact(format!(
                 "the wheelset's step did not converge in {MAX_ITERATIONS} iterations \
@@ -360,13 +415,16 @@ impl DiscreteCoupling {
         x[PHI_W] = trial.q[1];
         x[DOF + Z_W] = trial.v[0];
         x[DOF + PHI_W] = trial.v[1];
-        self.mirror(x);
+        // The rail under the wheels is `w_0 - G N` (what the contact saw); its velocity
+        // (a pass over the modes) is mirrored at the end of the advance.
+        x[Z_RL] = trial.rail[0];
+        x[Z_RL + 1] = trial.rail[1];
         Ok(())
     }
 
     /// Advances `(t, x)` to `t_end` in `n` equal steps of `h = (t_end - t) / n`
-    /// (`n` from the caller, checked against its cap). On error `(t, x)` stay at the last
-    /// completed step.
+    /// (`n` from the caller, checked against its cap; `nominal` the set track step). On
+    /// error `(t, x)` stay at the last completed step.
     pub fn advance(
         &mut self,
         model: &WheelsetTrack,
@@ -374,9 +432,25 @@ impl DiscreteCoupling {
         x: &mut State,
         t_end: f64,
         n: u64,
+        nominal: f64,
+    ) -> Result<(), crate::solver::SolverError> {
+        let result = self.steps(model, t, x, t_end, n, nominal);
+        // Also after a failed step: the state's track entries are those of its time.
+        self.mirror(x);
+        result
+    }
+
+    fn steps(
+        &mut self,
+        model: &WheelsetTrack,
+        t: &mut f64,
+        x: &mut State,
+        t_end: f64,
+        n: u64,
+        nominal: f64,
     ) -> Result<(), crate::solver::SolverError> {
         let t0 = *t;
-        let h = (t_end - t0) / n as f64;
+        let h = step_length((t_end - t0) / n as f64, nominal);
         for i in 0..n {
             let t_next = if i + 1 == n {
                 t_end

@@ -13,7 +13,7 @@
 //! | DOPRI5 only: its controller (suggestion flag, suggested step, PI memory, counters: words 5..11 of `Dopri5::to_words`) | 6 x `u64` |
 //! | per wheel: measured profile samples n (0: none), n angles, n deviations | `u64` + 2n x `f64` |
 //! | discrete track (track.model = 1) | `u8` 0/1; the rest only when 1 |
-//! | its scheme: wheelset accelerations, contact loads | 4 x `f64` |
+//! | its scheme: wheelset accelerations, contact loads, chord step and inverse Jacobian | 9 x `f64` |
 //! | its state words n (position, loads, modal state: `DiscreteTrack::write_state`), the words | `u64` + n x `f64` |
 
 use std::sync::Arc;
@@ -128,7 +128,7 @@ pub(super) fn restore(s: &mut WheelRailSlave, r: &mut StateReader<'_>) -> Result
         *profile = Some(Arc::new(m));
     }
     let track = if r.bool()? {
-        let mut scheme = [0.0; 4];
+        let mut scheme = [0.0; wheelrail::model::track_coupling::SCHEME_WORDS];
         for v in scheme.iter_mut() {
             *v = r.f64()?;
         }
