@@ -78,15 +78,15 @@ fn discrete_track_starts_at_rest_on_its_static_flexibility() {
     let loads = coupling.loads();
     let o = sim.outputs();
     let lo = lumped.outputs();
-    for i in 0..2 {
+    for ((w, l), load) in o.wheels.iter().zip(&lo.wheels).zip(loads) {
         // The loads are the wheelset's balance, nearly independent of the track.
-        let n = o.wheels[i].normal_force;
+        let n = w.normal_force;
         assert!(
-            (n - lo.wheels[i].normal_force).abs() < 1e-6 * n,
+            (n - l.normal_force).abs() < 1e-6 * n,
             "{n} vs {}",
-            lo.wheels[i].normal_force
+            l.normal_force
         );
-        assert!((n - loads[i]).abs() < 1e-6 * n, "{n} vs {}", loads[i]);
+        assert!((n - load).abs() < 1e-6 * n, "{n} vs {load}");
     }
     // The rail under the wheels is the static deflection -F N.
     let f = coupling.track.static_flexibility(0.0);
@@ -108,13 +108,9 @@ fn discrete_track_starts_at_rest_on_its_static_flexibility() {
     assert!((x[Z_W] - z0).abs() < 2e-3 * z0.abs(), "{} vs {z0}", x[Z_W]);
     assert!(x[DOF + Z_W].abs() < 1e-4, "{}", x[DOF + Z_W]);
     let o = sim.outputs();
-    for i in 0..2 {
-        let n = o.wheels[i].normal_force;
-        assert!(
-            (n - loads[i]).abs() < 0.02 * loads[i],
-            "{n} vs {}",
-            loads[i]
-        );
+    for (w, load) in o.wheels.iter().zip(loads) {
+        let n = w.normal_force;
+        assert!((n - load).abs() < 0.02 * load, "{n} vs {load}");
     }
 }
 
