@@ -137,9 +137,9 @@ pub struct Simulation {
 fn discrete_integrator(settings: &SolverSettings) -> Result<Integrator, ModelError> {
     if settings.kind == IntegratorKind::Dopri5 {
         return Err(ModelError::Equilibrium(
-            "integrator: DOPRI5 is not available over the discretely supported track \
-             (it is stepped with its own fixed-step scheme, docs/track.md section 8): use \
-             RK4 and set the track step"
+            "integrator: cross-constraint track solver: DOPRI5 is not available over the \
+             discretely supported track (it is stepped with its own fixed-step scheme, \
+             docs/track.md section 8): use RK4 and set the track step"
                 .to_string(),
         ));
     }

@@ -219,7 +219,7 @@ struct Constraint {
     variable: &'static str,
 }
 
-const CROSS_CONSTRAINTS: [Constraint; 8] = [
+const CROSS_CONSTRAINTS: [Constraint; 12] = [
     Constraint {
         name: "Poisson's ratio",
         refusal: &["Poisson's ratio"],
@@ -261,6 +261,30 @@ const CROSS_CONSTRAINTS: [Constraint; 8] = [
         refusal: &["cross-constraint contact patch"],
         stated: "Contact patch constraint",
         variable: "contact.irregularity_input",
+    },
+    Constraint {
+        name: "track solver",
+        refusal: &["cross-constraint track solver"],
+        stated: "Track solver constraint",
+        variable: "track.model",
+    },
+    Constraint {
+        name: "wheel start",
+        refusal: &["cross-constraint wheel start"],
+        stated: "Wheel start constraint",
+        variable: "track.wheel_start",
+    },
+    Constraint {
+        name: "observation position",
+        refusal: &["cross-constraint observation position"],
+        stated: "Observation position constraint",
+        variable: "track.observation_position",
+    },
+    Constraint {
+        name: "track size",
+        refusal: &["cross-constraint track size"],
+        stated: "Track size constraint",
+        variable: "track.sleepers",
     },
     Constraint {
         name: "lift-off",

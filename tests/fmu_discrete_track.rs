@@ -158,9 +158,9 @@ fn round_wheel_gives_a_normal_force_ripple_at_the_sleeper_passing_frequency() {
 fn slow_quasi_static_run_agrees_with_a_lumped_track_of_the_same_static_stiffness() {
     // The wheel at mid-span moving 0.1 m over the run (0.1 m/s), the load changed at 2 Hz
     // through suspension.left.F_ext (10 kN). The lumped track is given the discrete
-    // track's static flexibility under the wheels at mid-span: pads and ballast of 2/f_S,
-    // ballast half distance d_r / sqrt(1 + 2 (f_A - f_S)/f_S) (in-phase f_S, anti-phase
-    // f_A, the stand-in of the discrete track's static start).
+    // track's static flexibility under the wheels at mid-span (in-phase f_S, anti-phase
+    // f_A; c = min(f_S, f_A)/2: pads 1/c, ballast 1/(f_S - c), ballast half distance
+    // d_r sqrt((f_S - c)/(f_A - c)), the stand-in of the discrete track's static start).
     let p = Parameters::default();
     let mut tp = p.discrete_track_parameters();
     tp.wheel_start = 0.3;
@@ -169,9 +169,10 @@ fn slow_quasi_static_run_agrees_with_a_lumped_track_of_the_same_static_stiffness
     let run = |track_model: i32, amplitude: f64| {
         let mut fmu = instance();
         if track_model == 0 {
-            set_real(&mut fmu, "pad.stiffness", 2.0 / f_s);
-            set_real(&mut fmu, "ballast.stiffness", 2.0 / f_s);
-            let d_b = p.rail_seat_half_distance / (1.0 + 2.0 * (f_a - f_s) / f_s).sqrt();
+            let c = 0.5 * f_s.min(f_a);
+            set_real(&mut fmu, "pad.stiffness", 1.0 / c);
+            set_real(&mut fmu, "ballast.stiffness", 1.0 / (f_s - c));
+            let d_b = p.rail_seat_half_distance / ((f_a - c) / (f_s - c)).sqrt();
             set_real(&mut fmu, "geometry.d_b", d_b);
         }
         fmu.set_string(

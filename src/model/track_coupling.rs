@@ -112,9 +112,9 @@ impl DiscreteCoupling {
     ///
     /// The balance is the lumped model's equilibrium solve on a stand-in track with the
     /// same 2 x 2 static flexibility (in-phase `f_S = F_LL + F_LR`, anti-phase
-    /// `f_A = F_LL - F_LR`: pads and ballast of `2/f_S`, ballast half distance
-    /// `d_r / sqrt(1 + 2 (f_A - f_S)/f_S)`): at rest the wheelset sees the track only
-    /// through that flexibility.
+    /// `f_A = F_LL - F_LR`; with `c = min(f_S, f_A)/2`: pads of `1/c`, ballast of
+    /// `1/(f_S - c)`, ballast half distance `d_r sqrt((f_S - c)/(f_A - c))`): at rest the
+    /// wheelset sees the track only through that flexibility.
     pub fn at_rest(model: &mut WheelsetTrack, t: f64) -> Result<(Self, State), ModelError> {
         let mut track = DiscreteTrack::new(model.parameters.discrete_track_parameters())?;
         let s = model.distance_rolled(t);
@@ -122,19 +122,19 @@ impl DiscreteCoupling {
         let direct = 0.5 * (f[0][0] + f[1][1]);
         let cross = 0.5 * (f[0][1] + f[1][0]);
         let (f_s, f_a) = (direct + cross, direct - cross);
-        if !(f_s > 0.0 && f_a > f_s && f_s.is_finite() && f_a.is_finite()) {
+        if !(f_s > 0.0 && f_a > 0.0 && f_s.is_finite() && f_a.is_finite()) {
             return Err(ModelError::Equilibrium(format!(
                 "the discrete track's static flexibility under the wheels (in-phase \
-                 {f_s:.6e}, anti-phase {f_a:.6e} m/N) is not positive with the anti-phase \
-                 one larger (a load on one rail lifting the other)"
+                 {f_s:.6e}, anti-phase {f_a:.6e} m/N) is not finite and positive"
             )));
         }
+        // 1/k_p + 1/k_b = f_S and 1/k_p + (d_r/d_b)^2 / k_b = f_A with all three positive.
+        let c = 0.5 * f_s.min(f_a);
         let mut stand_in = model.clone();
         let p = &mut stand_in.parameters;
-        p.pad_stiffness = 2.0 / f_s;
-        p.ballast_stiffness = 2.0 / f_s;
-        p.ballast_half_distance =
-            p.rail_seat_half_distance / (1.0 + 2.0 * (f_a - f_s) / f_s).sqrt();
+        p.pad_stiffness = 1.0 / c;
+        p.ballast_stiffness = 1.0 / (f_s - c);
+        p.ballast_half_distance = p.rail_seat_half_distance / ((f_a - c) / (f_s - c)).sqrt();
         let equilibrium = static_equilibrium(&mut stand_in, t)?;
         model.suspension_reference = stand_in.suspension_reference;
         let forces = stand_in.forces(t, &equilibrium.state);

@@ -159,11 +159,23 @@ fn track_parameter_name(field: &str) -> &'static str {
 /// A model error as the FMU reports it: discrete-track parameter errors by FMI name.
 fn model_error_message(e: &ModelError) -> String {
     match e {
-        ModelError::Track(TrackError::Parameter(p)) => format!(
-            "parameter {} = {}: {} (track.model = 1)",
-            track_parameter_name(p.field),
-            p.value,
-            p.requirement
+        ModelError::Track(TrackError::Parameter(p)) => {
+            let constraint = match p.field {
+                "wheel_start" => " (cross-constraint wheel start)",
+                "observation_position" => " (cross-constraint observation position)",
+                _ => "",
+            };
+            format!(
+                "parameter {} = {}: {}{constraint} (track.model = 1)",
+                track_parameter_name(p.field),
+                p.value,
+                p.requirement
+            )
+        }
+        ModelError::Track(TrackError::Modes(m)) => format!(
+            "discrete track (track.model = 1): {m} (cross-constraint track size: \
+             track.sleepers, track.elements_per_span and track.mode_cutoff_frequency together \
+             bound the modes and their tables)"
         ),
         e => e.to_string(),
     }

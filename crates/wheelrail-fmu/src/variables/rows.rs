@@ -385,11 +385,11 @@ fn declare(t: &mut Rows<WheelRailSlave>) {
 
     // ---------------------------------------------------------------- the discrete track
     const RAIL: &str = "UIC 60 / 60E1 rail: UIC leaflet 861-3, EN 13674-1 (docs/track.md, section 1.2)";
-    t.integer(300, "track.model", "0: the lumped track (one rail mass per side on one pad, one sleeper on the ballast; the seed's); 1: each rail a Timoshenko beam on discrete supports (pad, sleeper, ballast per sleeper), a ring of track.sleepers spans (docs/track.md). With 1, rail.*.z/v are the rail under each wheel, sleeper.* the sleeper nearest the wheels; the pads, sleepers and ballast per support are pad.*, sleeper.*, ballast.*, geometry.d_r, geometry.d_b. Model Exchange constraint: 1 is refused in Model Exchange (FMI 2.0 fixes the number of states: Model Exchange keeps the lumped track's 12).")
+    t.integer(300, "track.model", "0: the lumped track (one rail mass per side on one pad, one sleeper on the ballast; the seed's); 1: each rail a Timoshenko beam on discrete supports (pad, sleeper, ballast per sleeper), a ring of track.sleepers spans (docs/track.md). With 1, rail.*.z/v are the rail under each wheel, sleeper.* the sleeper nearest the wheels; the pads, sleepers and ballast per support are pad.*, sleeper.*, ballast.*, geometry.d_r, geometry.d_b. Model Exchange constraint: 1 is refused in Model Exchange (FMI 2.0 fixes the number of states: Model Exchange keeps the lumped track's 12). Track solver constraint: 1 needs solver.method = 1 (the track is stepped with solver.track_step, not by DOPRI5).")
         .parameter().range(0, 1).source("docs/model.md, section 1; docs/track.md")
         .get(|s| s.config.parameters.track_model.code())
         .set(|s, v| s.set_track_model(v));
-    t.integer(301, "track.sleepers", "Number of sleepers of the modelled ring track (track.model = 1): periodic, so the wheels never reach an end; 32 make transients and receptances independent of the length. Bounds the set-up's work and memory (each sleeper adds a wave's eigenproblem and its modes).")
+    t.integer(301, "track.sleepers", "Number of sleepers of the modelled ring track (track.model = 1): periodic, so the wheels never reach an end; 32 make transients and receptances independent of the length. Bounds the set-up's work and memory (each sleeper adds a wave's eigenproblem and its modes). Track size constraint: with track.elements_per_span and track.mode_cutoff_frequency it must keep each mode shape table within 2^21 entries (refused at initialization, not allocated).")
         .parameter().range(4, 256).source("docs/track.md, section 3")
         .get(|s| s.config.parameters.discrete_track.sleepers as i32)
         .set(|s, v| s.set_fixed(|c| c.parameters.discrete_track.sleepers = v.max(0) as usize));
@@ -414,10 +414,10 @@ fn declare(t: &mut Rows<WheelRailSlave>) {
     t.real(308, "track.rail.shear_coefficient", "Timoshenko shear coefficient kappa of the rail section (track.model = 1).")
         .parameter().range(0.01, 1.0).source("D. Thompson, Railway Noise and Vibration, Elsevier 2009, ch. 3 (UIC 60); Knothe and Grassie, VSD 22 (1993): 0.34-0.4")
         .access(config!(parameters.discrete_track.rail_shear_coefficient));
-    t.real(309, "track.wheel_start", "Position of the wheels at the start relative to the sleepers, from sleeper 0 in the direction of travel (track.model = 1): 0 = over a sleeper, half the spacing = mid-span. Cross-constraint: must lie in [0, track.sleeper_spacing).")
+    t.real(309, "track.wheel_start", "Position of the wheels at the start relative to the sleepers, from sleeper 0 in the direction of travel (track.model = 1): 0 = over a sleeper, half the spacing = mid-span. Wheel start constraint: must lie in [0, track.sleeper_spacing).")
         .parameter().unit("m").range(0.0, 5.0).source("default over a sleeper (docs/track.md, section 1.2)")
         .access(config!(parameters.discrete_track.wheel_start));
-    t.real(310, "track.observation_position", "Fixed point of the track where rail.*.z_observation is taken, from sleeper 0 (track.model = 1). Cross-constraint: must lie on the ring, in [0, track.sleepers x track.sleeper_spacing).")
+    t.real(310, "track.observation_position", "Fixed point of the track where rail.*.z_observation is taken, from sleeper 0 (track.model = 1). Observation position constraint: must lie on the ring, in [0, track.sleepers x track.sleeper_spacing).")
         .parameter().unit("m").range(0.0, 1280.0).source("default mid-span half way round the default ring (docs/track.md, section 1.2)")
         .access(config!(parameters.discrete_track.observation_position));
     t.integer(311, "track.elements_per_span", "Timoshenko finite elements per span of each rail (track.model = 1).")
