@@ -370,11 +370,11 @@
       <Integer min="0" max="1" start="0"/>
     </ScalarVariable>
     <!-- index 74 -->
-    <ScalarVariable name="track.model" valueReference="300" description="0: the lumped track (one rail mass per side on one pad, one sleeper on the ballast; the seed&apos;s); 1: each rail a Timoshenko beam on discrete supports (pad, sleeper, ballast per sleeper), a ring of track.sleepers spans (docs/track.md). With 1, rail.*.z/v are the rail under each wheel, sleeper.* the sleeper nearest the wheels; the pads, sleepers and ballast per support are pad.*, sleeper.*, ballast.*, geometry.d_r, geometry.d_b. Model Exchange constraint: 1 is refused in Model Exchange (FMI 2.0 fixes the number of states: Model Exchange keeps the lumped track&apos;s 12)." causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="track.model" valueReference="300" description="0: the lumped track (one rail mass per side on one pad, one sleeper on the ballast; the seed&apos;s); 1: each rail a Timoshenko beam on discrete supports (pad, sleeper, ballast per sleeper), a ring of track.sleepers spans (docs/track.md). With 1, rail.*.z/v are the rail under each wheel, sleeper.* the sleeper nearest the wheels; the pads, sleepers and ballast per support are pad.*, sleeper.*, ballast.*, geometry.d_r, geometry.d_b. Model Exchange constraint: 1 is refused in Model Exchange (FMI 2.0 fixes the number of states: Model Exchange keeps the lumped track&apos;s 12). Track solver constraint: 1 needs solver.method = 1 (the track is stepped with solver.track_step, not by DOPRI5)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="1" start="0"/>
     </ScalarVariable>
     <!-- index 75 -->
-    <ScalarVariable name="track.sleepers" valueReference="301" description="Number of sleepers of the modelled ring track (track.model = 1): periodic, so the wheels never reach an end; 32 make transients and receptances independent of the length. Bounds the set-up&apos;s work and memory (each sleeper adds a wave&apos;s eigenproblem and its modes)." causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="track.sleepers" valueReference="301" description="Number of sleepers of the modelled ring track (track.model = 1): periodic, so the wheels never reach an end; 32 make transients and receptances independent of the length. Bounds the set-up&apos;s work and memory (each sleeper adds a wave&apos;s eigenproblem and its modes). Track size constraint: with track.elements_per_span and track.mode_cutoff_frequency it must keep each mode shape table within 2^21 entries (refused at initialization, not allocated)." causality="parameter" variability="fixed" initial="exact">
       <Integer min="4" max="256" start="32"/>
     </ScalarVariable>
     <!-- index 76 -->
@@ -406,11 +406,11 @@
       <Real min="0.01" max="1" start="0.4"/>
     </ScalarVariable>
     <!-- index 83 -->
-    <ScalarVariable name="track.wheel_start" valueReference="309" description="Position of the wheels at the start relative to the sleepers, from sleeper 0 in the direction of travel (track.model = 1): 0 = over a sleeper, half the spacing = mid-span. Cross-constraint: must lie in [0, track.sleeper_spacing)." causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="track.wheel_start" valueReference="309" description="Position of the wheels at the start relative to the sleepers, from sleeper 0 in the direction of travel (track.model = 1): 0 = over a sleeper, half the spacing = mid-span. Wheel start constraint: must lie in [0, track.sleeper_spacing)." causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" max="5" start="0"/>
     </ScalarVariable>
     <!-- index 84 -->
-    <ScalarVariable name="track.observation_position" valueReference="310" description="Fixed point of the track where rail.*.z_observation is taken, from sleeper 0 (track.model = 1). Cross-constraint: must lie on the ring, in [0, track.sleepers x track.sleeper_spacing)." causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="track.observation_position" valueReference="310" description="Fixed point of the track where rail.*.z_observation is taken, from sleeper 0 (track.model = 1). Observation position constraint: must lie on the ring, in [0, track.sleepers x track.sleeper_spacing)." causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" max="1280" start="9.9"/>
     </ScalarVariable>
     <!-- index 85 -->
