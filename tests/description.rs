@@ -992,7 +992,7 @@ fn shipped_texts_cite_only_public_sources() {
 
 /// SI base-unit exponents (kg, m, s, rad) of every unit with an integer-exponent form,
 /// written out by hand; N/m1.5 and m/N(1/3) have none.
-const SI_FORMS: [(&str, Option<[i32; 4]>); 16] = [
+const SI_FORMS: [(&str, Option<[i32; 4]>); 20] = [
     ("m", Some([0, 1, 0, 0])),
     ("m/s", Some([0, 1, -1, 0])),
     ("m/s2", Some([0, 1, -2, 0])),
@@ -1009,6 +1009,10 @@ const SI_FORMS: [(&str, Option<[i32; 4]>); 16] = [
     ("1/m", Some([0, -1, 0, 0])),
     ("N/m1.5", None),
     ("m/N(1/3)", None),
+    ("m2", Some([0, 2, 0, 0])),
+    ("m4", Some([0, 4, 0, 0])),
+    ("kg/m3", Some([1, -3, 0, 0])),
+    ("Hz", Some([0, 0, -1, 0])),
 ];
 
 /// Each model declares exactly the units its variables use, each with its true SI form, and
