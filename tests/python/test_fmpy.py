@@ -184,3 +184,21 @@ def test_variable_communication_steps_match_fixed_steps(fmu, md):
     b = n_variable[[idx[round(t, 12)] for t in common]]
     scale = np.max(np.abs(a))
     assert np.max(np.abs(a - b)) <= 1e-6 * scale, np.max(np.abs(a - b)) / scale
+
+
+def test_discrete_track_simulates_in_fmpy(fmu, md):
+    """track.model = 1 through FMPy: every Real output finite, the support force of the
+    nearest sleeper positive (compression) and its share of the wheel load, and the rail
+    under the wheel deflected more than at the distant observation point."""
+    result = simulate_fmu(fmu, fmi_type="CoSimulation", stop_time=0.05, output_interval=1e-3,
+                          start_values={"track.model": 1})
+    real_outputs = [v.name for v in md.modelVariables
+                    if v.causality == "output" and v.type == "Real"]
+    for name in real_outputs:
+        assert np.all(np.isfinite(np.asarray(result[name], dtype=float))), f"{name}"
+    n = np.asarray(result["contact.left.N"], dtype=float)
+    support = np.asarray(result["sleeper.left.support_force"], dtype=float)
+    assert np.all(support > 0.05 * n) and np.all(support < n), (support.min(), support.max())
+    under = np.asarray(result["rail.left.z"], dtype=float)
+    far = np.asarray(result["rail.left.z_observation"], dtype=float)
+    assert np.all(under < 0) and np.all(np.abs(far) < 0.1 * np.abs(under))
