@@ -59,8 +59,9 @@ fn get(fmu: &mut Fmu, name: &str) -> f64 {
     v[0]
 }
 
-/// Round wheels (no profile files) on the given track at `speed`, initialized at t = 0.
-fn round_wheels(track_model: i32, speed: f64) -> Fmu {
+/// Round wheels (no profile files) on the given track at `speed`, with the settings of
+/// `configure`, initialized at t = 0.
+fn round_wheels_with(track_model: i32, speed: f64, configure: impl FnOnce(&mut Fmu)) -> Fmu {
     let mut fmu = instance();
     fmu.set_string(
         &[
@@ -72,10 +73,15 @@ fn round_wheels(track_model: i32, speed: f64) -> Fmu {
     .unwrap();
     set_integer(&mut fmu, "track.model", track_model);
     set_real(&mut fmu, "vehicle.speed", speed);
+    configure(&mut fmu);
     fmu.setup_experiment(None, 0.0, None).unwrap();
     fmu.enter_initialization_mode().unwrap();
     fmu.exit_initialization_mode().unwrap();
     fmu
+}
+
+fn round_wheels(track_model: i32, speed: f64) -> Fmu {
+    round_wheels_with(track_model, speed, |_| {})
 }
 
 /// `name` after each of `n` communication steps of `h`.
@@ -167,28 +173,16 @@ fn slow_quasi_static_run_agrees_with_a_lumped_track_of_the_same_static_stiffness
     let f = DiscreteTrack::new(tp).unwrap().static_flexibility(0.05);
     let (f_s, f_a) = (f[0][0] + f[0][1], f[0][0] - f[0][1]);
     let run = |track_model: i32, amplitude: f64| {
-        let mut fmu = instance();
-        if track_model == 0 {
-            let c = 0.5 * f_s.min(f_a);
-            set_real(&mut fmu, "pad.stiffness", 1.0 / c);
-            set_real(&mut fmu, "ballast.stiffness", 1.0 / (f_s - c));
-            let d_b = p.rail_seat_half_distance / ((f_a - c) / (f_s - c)).sqrt();
-            set_real(&mut fmu, "geometry.d_b", d_b);
-        }
-        fmu.set_string(
-            &[
-                vr("wheel.left.profile_file"),
-                vr("wheel.right.profile_file"),
-            ],
-            &["", ""],
-        )
-        .unwrap();
-        set_integer(&mut fmu, "track.model", track_model);
-        set_real(&mut fmu, "track.wheel_start", 0.3);
-        set_real(&mut fmu, "vehicle.speed", 0.1);
-        fmu.setup_experiment(None, 0.0, None).unwrap();
-        fmu.enter_initialization_mode().unwrap();
-        fmu.exit_initialization_mode().unwrap();
+        let mut fmu = round_wheels_with(track_model, 0.1, |fmu| {
+            if track_model == 0 {
+                let c = 0.5 * f_s.min(f_a);
+                set_real(fmu, "pad.stiffness", 1.0 / c);
+                set_real(fmu, "ballast.stiffness", 1.0 / (f_s - c));
+                let d_b = p.rail_seat_half_distance / ((f_a - c) / (f_s - c)).sqrt();
+                set_real(fmu, "geometry.d_b", d_b);
+            }
+            set_real(fmu, "track.wheel_start", 0.3);
+        });
         let h = 2e-3;
         let mut out = Vec::new();
         for k in 0..500 {

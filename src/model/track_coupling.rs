@@ -434,38 +434,29 @@ impl DiscreteCoupling {
         n: u64,
         nominal: f64,
     ) -> Result<(), crate::solver::SolverError> {
-        let result = self.steps(model, t, x, t_end, n, nominal);
+        let mut steps = || -> Result<(), crate::solver::SolverError> {
+            let t0 = *t;
+            let h = step_length((t_end - t0) / n as f64, nominal);
+            for i in 0..n {
+                let t_next = if i + 1 == n {
+                    t_end
+                } else {
+                    (t0 + (i + 1) as f64 * h).min(t_end)
+                };
+                let mut next = *x;
+                self.step(model, t_next, h, &mut next)
+                    .map_err(|e| track_error(*t, e))?;
+                if !next.iter().all(|v| v.is_finite()) {
+                    return Err(crate::solver::SolverError::NonFiniteState { last_good_time: *t });
+                }
+                *x = next;
+                *t = t_next;
+            }
+            Ok(())
+        };
+        let result = steps();
         // Also after a failed step: the state's track entries are those of its time.
         self.mirror(x);
         result
-    }
-
-    fn steps(
-        &mut self,
-        model: &WheelsetTrack,
-        t: &mut f64,
-        x: &mut State,
-        t_end: f64,
-        n: u64,
-        nominal: f64,
-    ) -> Result<(), crate::solver::SolverError> {
-        let t0 = *t;
-        let h = step_length((t_end - t0) / n as f64, nominal);
-        for i in 0..n {
-            let t_next = if i + 1 == n {
-                t_end
-            } else {
-                (t0 + (i + 1) as f64 * h).min(t_end)
-            };
-            let mut next = *x;
-            self.step(model, t_next, h, &mut next)
-                .map_err(|e| track_error(*t, e))?;
-            if !next.iter().all(|v| v.is_finite()) {
-                return Err(crate::solver::SolverError::NonFiniteState { last_good_time: *t });
-            }
-            *x = next;
-            *t = t_next;
-        }
-        Ok(())
     }
 }
