@@ -419,7 +419,7 @@ fn wheelrail_every_continuous_output_has_a_derivative() {
     fmu.exit_initialization();
     fmu.step(0.0, H_RUN);
     let (names, vrs) = wheelrail_outputs();
-    assert_eq!(vrs.len(), 41, "{names:?}");
+    assert_eq!(vrs.len(), 45, "{names:?}");
     let all = fmu.output_derivatives(&vrs);
     for (k, &vr) in vrs.iter().enumerate() {
         assert!(all[k].is_finite(), "{}: {}", names[k], all[k]);
