@@ -111,6 +111,8 @@ pub enum ParamId {
     AbsoluteTolerance,
     MaxStep,
     MaxSteps,
+    /// The fixed step over the discretely supported track.
+    TrackStep,
 }
 
 /// The per-wheel ids of one side, in [`ParamId::ALL`]'s order.
@@ -135,7 +137,7 @@ macro_rules! wheel_ids {
     };
 }
 
-const GLOBAL_IDS: [ParamId; 34] = [
+const GLOBAL_IDS: [ParamId; 35] = [
     ParamId::YoungModulus,
     ParamId::ShearModulus,
     ParamId::CoachMass,
@@ -170,6 +172,7 @@ const GLOBAL_IDS: [ParamId; 34] = [
     ParamId::AbsoluteTolerance,
     ParamId::MaxStep,
     ParamId::MaxSteps,
+    ParamId::TrackStep,
 ];
 
 const WHEEL_IDS: usize = 14;
@@ -270,6 +273,7 @@ impl ParamId {
             AbsoluteTolerance => return "SolverSettings::absolute_tolerance".into(),
             MaxStep => return "SolverSettings::max_step".into(),
             MaxSteps => return "SolverSettings::max_steps".into(),
+            TrackStep => return "SolverSettings::track_step".into(),
             StaticLoad(s) => return format!("Parameters::static_loads.{s}"),
             WheelRadius(s) => return format!("Parameters::{s}.rolling_radius"),
             TransverseRadius(s) => return format!("Parameters::{s}.transverse_radius"),

@@ -61,6 +61,9 @@ pub enum ModelError {
         source: ProfileError,
     },
     Equilibrium(String),
+    /// The discretely supported track could not be built or stepped (its parameter errors
+    /// name the field of [`super::track::DiscreteTrackParameters`]).
+    Track(super::track::TrackError),
     /// The contact half-length of the filtered input is not below a quarter turn.
     ContactPatch {
         side: Side,
@@ -72,6 +75,12 @@ pub enum ModelError {
     Integrator(SolverError),
     /// A vehicle parameter of the coupled reference ([`crate::coupled`]).
     Vehicle(VehicleParameterError),
+}
+
+impl From<super::track::TrackError> for ModelError {
+    fn from(e: super::track::TrackError) -> Self {
+        ModelError::Track(e)
+    }
 }
 
 impl From<ParameterError> for ModelError {
@@ -112,6 +121,7 @@ impl ModelError {
                 names.setting(Setting::IrregularityInput(IrregularityInput::Trajectory)),
                 names.name(ParamId::HertzA1(*side)),
             ),
+            ModelError::Track(e) => format!("discrete track: {e}"),
             ModelError::Integrator(e) => format!("integrator: {e}"),
             ModelError::Vehicle(e) => e.to_string(),
         }
@@ -875,6 +885,14 @@ impl WheelsetTrack {
             + wr.radius * r.lateral)
             * inv[PHI_W];
         [zw_dd, phiw_dd]
+    }
+
+    /// The wheelset's acceleration `[z_w'', phi_w'']` per unit normal load on each wheel
+    /// (column `j` for wheel `j`, 1/kg and 1/(kg m)): the linear part of
+    /// [`WheelsetTrack::wheelset_accelerations`] in the normal loads.
+    pub fn contact_influence(&self) -> [[f64; 2]; 2] {
+        let inv = &self.inverse_inertias;
+        [0, 1].map(|j| [inv[Z_W], self.wheels[j].arm * inv[PHI_W]])
     }
 
     /// Force of the rail pad of side `i` on the sleeper and of the ballast under that

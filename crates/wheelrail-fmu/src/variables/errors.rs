@@ -5,6 +5,7 @@
 
 use fmi2_export::table::{Access, Decl};
 use wheelrail::model::system::ModelError;
+use wheelrail::model::track::TrackError;
 use wheelrail::names::{ParamId, ParamNames, RustNames, Setting};
 
 use super::{Config, WheelRailSlave, TABLE};
@@ -59,5 +60,58 @@ impl ParamNames for FmiNames {
 /// The message of a model error as the importer reads it: parameters named by their
 /// variables.
 pub fn model_error_message(e: &ModelError) -> String {
-    e.describe(&FmiNames)
+    match e {
+        ModelError::Track(TrackError::Parameter(p)) => {
+            let constraint = match p.field {
+                "wheel_start" => " (cross-constraint wheel start)",
+                "observation_position" => " (cross-constraint observation position)",
+                _ => "",
+            };
+            format!(
+                "parameter {} = {}: {}{constraint} (track.model = 1)",
+                track_parameter_name(p.field),
+                p.value,
+                p.requirement
+            )
+        }
+        ModelError::Track(TrackError::Modes(m)) => format!(
+            "discrete track (track.model = 1): {m} (cross-constraint track size: \
+             track.sleepers, track.elements_per_span and track.mode_cutoff_frequency together \
+             bound the modes and their tables)"
+        ),
+        e => e.describe(&FmiNames),
+    }
+}
+
+/// The FMU variable of each field of `DiscreteTrackParameters` (the per-support values
+/// are the lumped track's rows). A test checks that every name is a parameter row.
+pub(super) const TRACK_FIELD_NAMES: &[(&str, &str)] = &[
+    ("rail_young_modulus", "track.rail.young_modulus"),
+    ("rail_shear_modulus", "track.rail.shear_modulus"),
+    ("rail_density", "track.rail.density"),
+    ("rail_area", "track.rail.area"),
+    ("rail_second_moment", "track.rail.second_moment"),
+    ("rail_shear_coefficient", "track.rail.shear_coefficient"),
+    ("sleeper_spacing", "track.sleeper_spacing"),
+    ("sleepers", "track.sleepers"),
+    ("pad_stiffness", "pad.stiffness"),
+    ("pad_damping", "pad.damping"),
+    ("sleeper_mass", "sleeper.mass"),
+    ("sleeper_roll_inertia", "sleeper.roll_inertia"),
+    ("rail_seat_half_distance", "geometry.d_r"),
+    ("ballast_half_distance", "geometry.d_b"),
+    ("ballast_stiffness", "ballast.stiffness"),
+    ("ballast_damping", "ballast.damping"),
+    ("wheel_start", "track.wheel_start"),
+    ("observation_position", "track.observation_position"),
+    ("elements_per_span", "track.elements_per_span"),
+    ("mode_cutoff_frequency", "track.mode_cutoff_frequency"),
+];
+
+/// The FMI name of a discrete-track parameter field.
+fn track_parameter_name(field: &str) -> &'static str {
+    TRACK_FIELD_NAMES
+        .iter()
+        .find(|(f, _)| *f == field)
+        .map_or("track.model (a discrete-track parameter)", |(_, name)| name)
 }

@@ -278,3 +278,60 @@ fn model_errors_of_each_family_name_the_fmu_variables() {
         "{e}"
     );
 }
+
+#[test]
+fn every_discrete_track_field_names_a_parameter_row() {
+    use wheelrail::model::track::DiscreteTrackParameters;
+    type Spoil = fn(&mut DiscreteTrackParameters);
+    // Each field made invalid alone: validate() must name it, and the adapter's name for
+    // it must be a parameter row of the table.
+    let cases: [(&str, Spoil); 20] = [
+        ("rail_young_modulus", |p| p.rail_young_modulus = f64::NAN),
+        ("rail_shear_modulus", |p| p.rail_shear_modulus = f64::NAN),
+        ("rail_density", |p| p.rail_density = f64::NAN),
+        ("rail_area", |p| p.rail_area = f64::NAN),
+        ("rail_second_moment", |p| p.rail_second_moment = f64::NAN),
+        ("rail_shear_coefficient", |p| {
+            p.rail_shear_coefficient = f64::NAN
+        }),
+        ("sleeper_spacing", |p| p.sleeper_spacing = f64::NAN),
+        ("sleepers", |p| p.sleepers = 0),
+        ("pad_stiffness", |p| p.pad_stiffness = f64::NAN),
+        ("pad_damping", |p| p.pad_damping = f64::NAN),
+        ("sleeper_mass", |p| p.sleeper_mass = f64::NAN),
+        ("sleeper_roll_inertia", |p| {
+            p.sleeper_roll_inertia = f64::NAN
+        }),
+        ("rail_seat_half_distance", |p| {
+            p.rail_seat_half_distance = f64::NAN
+        }),
+        ("ballast_half_distance", |p| {
+            p.ballast_half_distance = f64::NAN
+        }),
+        ("ballast_stiffness", |p| p.ballast_stiffness = f64::NAN),
+        ("ballast_damping", |p| p.ballast_damping = f64::NAN),
+        ("wheel_start", |p| p.wheel_start = f64::NAN),
+        ("observation_position", |p| {
+            p.observation_position = f64::NAN
+        }),
+        ("elements_per_span", |p| p.elements_per_span = 0),
+        ("mode_cutoff_frequency", |p| {
+            p.mode_cutoff_frequency = f64::NAN
+        }),
+    ];
+    assert_eq!(cases.len(), errors::TRACK_FIELD_NAMES.len());
+    for (field, spoil) in cases {
+        let mut p = DiscreteTrackParameters::default();
+        spoil(&mut p);
+        let e = p.validate().expect_err(field);
+        assert_eq!(e.field, field);
+        let (_, name) = errors::TRACK_FIELD_NAMES
+            .iter()
+            .find(|(f, _)| *f == field)
+            .unwrap_or_else(|| panic!("{field} has no FMI name"));
+        let row = TABLE
+            .by_name(name)
+            .unwrap_or_else(|| panic!("{name} is no row"));
+        assert_eq!(row.meta.causality, Causality::Parameter, "{name}");
+    }
+}
