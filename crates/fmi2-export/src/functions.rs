@@ -35,8 +35,9 @@ use super::types::*;
 mod model_exchange;
 pub use model_exchange::*;
 
-/// The panic payload as text.
-pub(crate) fn panic_message(payload: &(dyn Any + Send)) -> String {
+/// The panic payload as text (also used by the FMI 3.0 layer, fmi3-export).
+#[doc(hidden)]
+pub fn panic_message(payload: &(dyn Any + Send)) -> String {
     if let Some(s) = payload.downcast_ref::<&str>() {
         (*s).to_owned()
     } else if let Some(s) = payload.downcast_ref::<String>() {
@@ -153,7 +154,11 @@ fn null(what: &str, n: usize) -> CallError {
 }
 
 /// `n` elements at `ptr`; null is fine when `n == 0`.
-unsafe fn input<'a, T>(ptr: *const T, n: usize, what: &str) -> Result<&'a [T], CallError> {
+///
+/// # Safety
+/// See the module documentation (the pointer is valid for `n` elements or null).
+#[doc(hidden)]
+pub unsafe fn input<'a, T>(ptr: *const T, n: usize, what: &str) -> Result<&'a [T], CallError> {
     if n == 0 {
         return Ok(&[]);
     }
@@ -170,7 +175,11 @@ unsafe fn input<'a, T>(ptr: *const T, n: usize, what: &str) -> Result<&'a [T], C
 }
 
 /// `n` writable elements at `ptr`; null is fine when `n == 0`.
-unsafe fn output<'a, T>(ptr: *mut T, n: usize, what: &str) -> Result<&'a mut [T], CallError> {
+///
+/// # Safety
+/// See the module documentation (the pointer is valid for `n` elements or null).
+#[doc(hidden)]
+pub unsafe fn output<'a, T>(ptr: *mut T, n: usize, what: &str) -> Result<&'a mut [T], CallError> {
     if n == 0 {
         return Ok(&mut []);
     }
@@ -187,12 +196,20 @@ unsafe fn output<'a, T>(ptr: *mut T, n: usize, what: &str) -> Result<&'a mut [T]
 }
 
 /// One out-parameter.
-unsafe fn out_ref<'a, T>(ptr: *mut T, what: &str) -> Result<&'a mut T, CallError> {
+///
+/// # Safety
+/// See the module documentation (the pointer is valid for `n` elements or null).
+#[doc(hidden)]
+pub unsafe fn out_ref<'a, T>(ptr: *mut T, what: &str) -> Result<&'a mut T, CallError> {
     Ok(&mut output(ptr, 1, what)?[0])
 }
 
 /// A C string as UTF-8; `None` for a null pointer.
-unsafe fn c_str<'a>(ptr: fmi2String, what: &str) -> Result<Option<&'a str>, CallError> {
+///
+/// # Safety
+/// See the module documentation (the pointer is valid for `n` elements or null).
+#[doc(hidden)]
+pub unsafe fn c_str<'a>(ptr: fmi2String, what: &str) -> Result<Option<&'a str>, CallError> {
     if ptr.is_null() {
         return Ok(None);
     }
@@ -204,7 +221,11 @@ unsafe fn c_str<'a>(ptr: fmi2String, what: &str) -> Result<Option<&'a str>, Call
 }
 
 /// Each element of a string array, all non-null.
-unsafe fn c_strs<'a>(
+///
+/// # Safety
+/// See the module documentation (the pointer is valid for `n` elements or null).
+#[doc(hidden)]
+pub unsafe fn c_strs<'a>(
     ptr: *const fmi2String,
     n: usize,
     what: &str,

@@ -3,3 +3,6 @@
 //! nothing links it as a library, so the symbols never meet another FMU's.
 
 fmi2_export::export_fmi2!(vehicle_fmu::VehicleSlave);
+// The FMI 3.0 Co-Simulation symbols (fmi3*) of the same slave: the same binary serves
+// target/fmu/fmi3/Vehicle.fmu (docs/fmi3.md).
+fmi3_export::export_fmi3!(vehicle_fmu::VehicleSlave);
