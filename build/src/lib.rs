@@ -311,7 +311,56 @@ pub fn package_fmu(spec: &PackageSpec) -> Result<PathBuf, PackError> {
 /// Like [`package_fmu`], with the packager-made files `generated` in the archive.
 pub fn package_fmu_with(spec: &PackageSpec, generated: Vec<Entry>) -> Result<PathBuf, PackError> {
     let entries = collect_entries_with(spec, generated)?;
-    let bytes = zip_entries(&entries, &spec.out)?;
+    write_fmu(spec, &entries)
+}
+
+/// FMI 3.0 platform tuple of the machine the packager runs on (FMI 3.0 section 2.5.1.4,
+/// "Platform Tuple"): only `x86_64-linux`, the same binary as FMI 2.0's `linux64`.
+pub fn platform_tuple() -> Result<&'static str, PackError> {
+    platform_dir().map(|_| "x86_64-linux")
+}
+
+/// The FMI 3.0 FMU of `spec` (its `model_exchange` is ignored: FMI 3.0 Co-Simulation
+/// only): the entries of [`collect_entries_with`] with the FMI 3.0 model description of
+/// the same table ([`fmi3_export::try_model_description_xml3`]) and the same shared
+/// library under `binaries/x86_64-linux/` (it exports the `fmi3*` symbols next to the
+/// `fmi2*` ones); documentation and resources unchanged.
+pub fn collect_entries_fmi3(
+    spec: &PackageSpec,
+    generated: Vec<Entry>,
+) -> Result<Vec<Entry>, PackError> {
+    let xml = fmi3_export::try_model_description_xml3(spec.info)?;
+    let fmi2_binaries = format!("binaries/{}/", platform_dir()?);
+    let fmi3_binaries = format!("binaries/{}/", platform_tuple()?);
+    let mut entries = collect_entries_with(spec, generated)?;
+    for entry in &mut entries {
+        if entry.name == "modelDescription.xml" {
+            entry.data = xml.clone().into_bytes();
+        } else if let Some(rest) = entry.name.strip_prefix(&fmi2_binaries) {
+            entry.name = format!("{fmi3_binaries}{rest}");
+        }
+    }
+    entries.sort_by(|a, b| a.name.cmp(&b.name));
+    Ok(entries)
+}
+
+/// Writes the FMI 3.0 FMU of `spec` ([`collect_entries_fmi3`]) to `spec.out`.
+pub fn package_fmu3_with(spec: &PackageSpec, generated: Vec<Entry>) -> Result<PathBuf, PackError> {
+    let entries = collect_entries_fmi3(spec, generated)?;
+    write_fmu(spec, &entries)
+}
+
+/// Where `cargo fmu` writes the FMI 3.0 FMU of a model: `<target>/fmu/fmi3/<id>.fmu`.
+pub fn fmi3_fmu_path(target_dir: &Path, info: &ModelInfo) -> PathBuf {
+    target_dir
+        .join("fmu")
+        .join("fmi3")
+        .join(format!("{}.fmu", info.model_identifier))
+}
+
+/// Zips `entries` to `spec.out` through a temporary file renamed into place.
+fn write_fmu(spec: &PackageSpec, entries: &[Entry]) -> Result<PathBuf, PackError> {
+    let bytes = zip_entries(entries, &spec.out)?;
     if let Some(parent) = spec.out.parent().filter(|p| !p.as_os_str().is_empty()) {
         fs::create_dir_all(parent).map_err(io_error("creating output directory", parent))?;
     }

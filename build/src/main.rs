@@ -13,6 +13,8 @@
 //! cargo fmu run --seed            the same with the seed's parameter set, into results/seed/
 //! cargo fmu sensitivity --seed    likewise (the set: resources/parameter_sets/seed.ssv)
 //! cargo fmu --vehicle [--no-build] [--out PATH]   package target/fmu/Vehicle.fmu (others.rs)
+//!                                 (every packaging run also writes the FMI 3.0 FMU of the
+//!                                 same binary, target/fmu/fmi3/<id>.fmu; docs/fmi3.md)
 //! cargo fmu --example bouncing_ball [--no-build] [--out PATH]
 //!                                 package fmi2-export's example, target/fmu/BouncingBall.fmu
 //! ```
@@ -46,8 +48,9 @@ use fmu_packager::run;
 use fmu_packager::ssv;
 use fmu_packager::toolchain::{self, ZigChoice};
 use fmu_packager::{
-    cargo_workspace, description_is_current, package_fmu_with, platform_dir,
-    wheelrail_generated_resources, wheelrail_spec, write_description, PackError,
+    cargo_workspace, description_is_current, fmi3_fmu_path, package_fmu3_with, package_fmu_with,
+    platform_dir, wheelrail_generated_resources, wheelrail_spec, write_description, PackError,
+    PackageSpec,
 };
 
 const USAGE: &str = "usage: cargo fmu [--no-build] [--zig|--no-zig] [--out PATH] | --write-description | \
@@ -313,6 +316,15 @@ fn package(
     toolchain::mark_portability(&path, warning.as_deref())?;
     let size = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
     println!("{} ({size} bytes)", path.display());
+    // The FMI 3.0 FMU from the same binary (docs/fmi3.md).
+    let spec3 = PackageSpec {
+        out: fmi3_fmu_path(&workspace.target_dir, info),
+        ..spec
+    };
+    let path3 = package_fmu3_with(&spec3, wheelrail_generated_resources())?;
+    toolchain::mark_portability(&path3, warning.as_deref())?;
+    let size = std::fs::metadata(&path3).map(|m| m.len()).unwrap_or(0);
+    println!("{} ({size} bytes)", path3.display());
     if !description_is_current(info, MODEL_EXCHANGE, description)? {
         eprintln!(
             "warning: {} is stale: run `cargo fmu --write-description`",

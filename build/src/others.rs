@@ -97,6 +97,14 @@ pub fn package_other(
     };
     let path = package_fmu(&spec)?;
     toolchain::mark_portability(&path, warning.as_deref())?;
+    // The FMI 3.0 FMU of the same binary (docs/fmi3.md).
+    let spec3 = PackageSpec {
+        out: fmu_packager::fmi3_fmu_path(target_dir, what.info),
+        ..spec
+    };
+    let path3 = fmu_packager::package_fmu3_with(&spec3, Vec::new())?;
+    toolchain::mark_portability(&path3, warning.as_deref())?;
+    println!("{}", path3.display());
     if let Some(warning) = warning {
         eprint!("{}", toolchain::banner(&warning));
     }

@@ -1,4 +1,5 @@
-//! A bouncing ball as an FMI 2.0 FMU with both interfaces, written with `fmi2-export`.
+//! A bouncing ball as an FMI 2.0 FMU with both interfaces, written with `fmi2-export`, and
+//! as an FMI 3.0 Co-Simulation FMU from the same definition (`fmi3-export`).
 //!
 //! States `h` (height, m) and `v` (velocity, m/s): `der(h) = v`, `der(v) = -g`. The event
 //! indicator is `h`; where it reaches zero falling, the ball bounces, `v := -e v`; after a
@@ -79,3 +80,4 @@ impl ModelExchange for Ball {
 }
 
 fmi2_export::export_fmi2!(Ball, model_exchange);
+fmi3_export::export_fmi3!(Ball);
