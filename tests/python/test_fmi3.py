@@ -215,3 +215,20 @@ def test_fmi3_fmu_state_round_trip_through_fmpy(pair):
         f.slave.freeFMUState(restored)
     finally:
         f.close()
+
+
+def test_bouncing_ball_from_one_definition_as_fmi2_and_fmi3():
+    """fmi2-export's example, exported by both macros from one table (its README)."""
+    fmu2 = _path("BOUNCING_BALL_FMU", FMU_DIR / "BouncingBall.fmu", ["--example", "bouncing_ball"])
+    fmu3 = _path("BOUNCING_BALL_FMU3", FMU_DIR / "fmi3" / "BouncingBall.fmu",
+                 ["--example", "bouncing_ball"])
+    assert validate_fmu(fmu3) == []
+    r2 = simulate_fmu(fmu2, fmi_type="CoSimulation", stop_time=3.0, output_interval=1e-2)
+    r3 = simulate_fmu(fmu3, stop_time=3.0, output_interval=1e-2)
+    np.testing.assert_array_equal(r3["time"], r2["time"])
+    np.testing.assert_array_equal(r3["h"], r2["h"])
+    # It bounces: back up after the first impact at t1 = sqrt(2 h0 / g) = 0.4515 s.
+    h = np.asarray(r3["h"])
+    t = np.asarray(r3["time"])
+    assert h[0] == 1.0 and np.min(h) >= 0.0
+    assert np.max(h[(t > 0.5) & (t < 1.5)]) > 0.3
