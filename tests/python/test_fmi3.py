@@ -101,19 +101,26 @@ def test_the_default_passage_through_fmi3_equals_fmi2(pair):
     assert np.ptp(np.asarray(r3["contact.left.N"], dtype=float)) > 1e3
 
 
-class Fmu3:
-    """One FMI 3.0 instance with value references by name (FMPy's FMU3Slave)."""
+def _load_cosim_fmpy():
+    spec = importlib.util.spec_from_file_location("cosim_fmpy", REPO / "examples" / "cosim_fmpy.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+COSIM = _load_cosim_fmpy()
+
+
+class Fmu3(COSIM.Fmu):
+    """examples/cosim_fmpy.py's FMU wrapper on FMPy's FMU3Slave (Float64 by name)."""
 
     def __init__(self, path, name):
         self.md = read_model_description(str(path))
         self.dir = extract(str(path))
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
-        self.slave = FMU3Slave(
-            guid=self.md.guid,
-            unzipDirectory=self.dir,
-            modelIdentifier=self.md.coSimulation.modelIdentifier,
-            instanceName=name,
-        )
+        self.slave = FMU3Slave(guid=self.md.guid, unzipDirectory=self.dir,
+                               modelIdentifier=self.md.coSimulation.modelIdentifier,
+                               instanceName=name)
         self.slave.instantiate()
 
     def get(self, *names):
@@ -122,23 +129,11 @@ class Fmu3:
     def set(self, names, values):
         self.slave.setFloat64([self.vr[n] for n in names], list(values))
 
-    def close(self):
-        self.slave.terminate()
-        self.slave.freeInstance()
-        shutil.rmtree(self.dir, ignore_errors=True)
-
-
-def _load_cosim_fmpy():
-    spec = importlib.util.spec_from_file_location("cosim_fmpy", REPO / "examples" / "cosim_fmpy.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
 
 def cosimulate3(wheelrail_fmu, vehicle_fmu, step, stop):
     """examples/cosim_fmpy.py's Gauss-Seidel master without input interpolation (FMI 3.0
     has no fmi3SetRealInputDerivatives) through FMPy's FMI 3.0 API."""
-    cosim = _load_cosim_fmpy()
+    cosim = COSIM
     wr = Fmu3(wheelrail_fmu, "wheelrail")
     ve = Fmu3(vehicle_fmu, "vehicle")
     try:
@@ -180,7 +175,7 @@ def cosimulate3(wheelrail_fmu, vehicle_fmu, step, stop):
 def test_the_coupled_pair_through_an_fmi3_master_matches_the_fmi2_coupling(pair):
     (wr2, wr3), (ve2, ve3) = pair["wheelrail"], pair["vehicle"]
     step, stop = 2e-4, 0.02
-    r2 = _load_cosim_fmpy().cosimulate(wr2, ve2, step=step, stop=stop, interpolate=False)
+    r2 = COSIM.cosimulate(wr2, ve2, step=step, stop=stop, interpolate=False)
     r3 = cosimulate3(wr3, ve3, step=step, stop=stop)
     assert r3["init_iterations"] == r2["init_iterations"] < 10
     np.testing.assert_array_equal(r3["t"], r2["t"])

@@ -26,7 +26,10 @@
 
 use std::io;
 
-use fmi2_export::description::{format_real, validate_model_info, DescriptionError};
+use fmi2_export::description::{
+    format_real, validate_model_info, write_default_experiment, write_unit_definitions,
+    DescriptionError,
+};
 use fmi2_export::slave::{Causality, Initial, ModelInfo, ScalarVariable, VariableKind};
 use quick_xml::events::{BytesDecl, BytesText, Event};
 use quick_xml::Writer;
@@ -146,40 +149,6 @@ fn write_co_simulation(w: &mut Writer<Vec<u8>>, info: &ModelInfo) -> io::Result<
     Ok(())
 }
 
-fn write_unit_definitions(w: &mut Writer<Vec<u8>>, info: &ModelInfo) -> io::Result<()> {
-    if info.units.is_empty() {
-        return Ok(());
-    }
-    w.create_element("UnitDefinitions")
-        .write_inner_content(|w| {
-            for unit in info.units {
-                let element = w.create_element("Unit").with_attribute(("name", unit.name));
-                if !unit.base_unit {
-                    element.write_empty()?;
-                    continue;
-                }
-                let exponents: Vec<(&str, String)> = [
-                    ("kg", unit.kg),
-                    ("m", unit.m),
-                    ("s", unit.s),
-                    ("rad", unit.rad),
-                ]
-                .into_iter()
-                .filter(|&(_, e)| e != 0)
-                .map(|(k, e)| (k, e.to_string()))
-                .collect();
-                element.write_inner_content(|w| {
-                    w.create_element("BaseUnit")
-                        .with_attributes(exponents.iter().map(|(k, v)| (*k, v.as_str())))
-                        .write_empty()?;
-                    Ok(())
-                })?;
-            }
-            Ok(())
-        })?;
-    Ok(())
-}
-
 /// The categories `fmi3SetDebugLogging` accepts (those of the shared logger).
 fn write_log_categories(w: &mut Writer<Vec<u8>>, info: &ModelInfo) -> io::Result<()> {
     w.create_element("LogCategories").write_inner_content(|w| {
@@ -193,20 +162,6 @@ fn write_log_categories(w: &mut Writer<Vec<u8>>, info: &ModelInfo) -> io::Result
         }
         Ok(())
     })?;
-    Ok(())
-}
-
-fn write_default_experiment(w: &mut Writer<Vec<u8>>, info: &ModelInfo) -> io::Result<()> {
-    let e = &info.default_experiment;
-    let values = [
-        ("startTime", real(e.start_time)?),
-        ("stopTime", real(e.stop_time)?),
-        ("tolerance", real(e.tolerance)?),
-        ("stepSize", real(e.step_size)?),
-    ];
-    w.create_element("DefaultExperiment")
-        .with_attributes(values.iter().map(|(k, v)| (*k, v.as_str())))
-        .write_empty()?;
     Ok(())
 }
 

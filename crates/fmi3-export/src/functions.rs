@@ -262,6 +262,37 @@ fn check_types<S: CoSimSlave>(vrs: &[u32], wanted: &str) -> Result<(), CallError
     Ok(())
 }
 
+/// The common head of a typed get: `nValues = nValueReferences`, the value references,
+/// the output buffer, every reference of FMI 3.0 type `type_name`.
+unsafe fn typed_out<'a, S: CoSimSlave, T>(
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    values: *mut T,
+    n_values: usize,
+    type_name: &str,
+) -> Result<(&'a [u32], &'a mut [T]), CallError> {
+    same_count(nvr, n_values)?;
+    let vrs = input(vr, nvr, "valueReferences")?;
+    let values = output(values, nvr, "values")?;
+    check_types::<S>(vrs, type_name)?;
+    Ok((vrs, values))
+}
+
+/// The common head of a typed set, as [`typed_out`] with the values read.
+unsafe fn typed_in<'a, S: CoSimSlave, T>(
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    values: *const T,
+    n_values: usize,
+    type_name: &str,
+) -> Result<(&'a [u32], &'a [T]), CallError> {
+    same_count(nvr, n_values)?;
+    let vrs = input(vr, nvr, "valueReferences")?;
+    let values = input(values, nvr, "values")?;
+    check_types::<S>(vrs, type_name)?;
+    Ok((vrs, values))
+}
+
 // ---------------------------------------------------------------------- instantiation
 
 /// The importer's `logMessage` as the shared logger's Rust sink.
@@ -572,10 +603,7 @@ pub unsafe fn get_float64<S: CoSimSlave>(
     n_values: usize,
 ) -> fmi3Status {
     guard::<S>(c, "fmi3GetFloat64", Some(Function::GetReal), |i| {
-        same_count(nvr, n_values)?;
-        let vrs = input(vr, nvr, "valueReferences")?;
-        let values = output(values, nvr, "values")?;
-        check_types::<S>(vrs, "Float64")?;
+        let (vrs, values) = typed_out::<S, _>(vr, nvr, values, n_values, "Float64")?;
         let time = independent_value_reference(S::model_info());
         if time.is_none() || !vrs.contains(&time.unwrap_or(0)) {
             return i.get_real(vrs, values);
@@ -591,25 +619,41 @@ pub unsafe fn get_float64<S: CoSimSlave>(
     })
 }
 
-/// `fmi3GetInt32` (the table's Integers).
-///
-/// # Safety
-/// See the module documentation.
-pub unsafe fn get_int32<S: CoSimSlave>(
-    c: fmi3Instance,
-    vr: *const fmi3ValueReference,
-    nvr: usize,
-    values: *mut fmi3Int32,
-    n_values: usize,
-) -> fmi3Status {
-    guard::<S>(c, "fmi3GetInt32", Some(Function::GetInteger), |i| {
-        same_count(nvr, n_values)?;
-        let vrs = input(vr, nvr, "valueReferences")?;
-        let values = output(values, nvr, "values")?;
-        check_types::<S>(vrs, "Int32")?;
-        i.get_integer(vrs, values)
-    })
+macro_rules! accessor {
+    ($(#[$doc:meta])* $name:ident, $c_name:literal, $function:ident, $head:ident, $values:ty,
+     $type_name:literal, $method:ident) => {
+        $(#[$doc])*
+        ///
+        /// # Safety
+        /// See the module documentation.
+        pub unsafe fn $name<S: CoSimSlave>(
+            c: fmi3Instance,
+            vr: *const fmi3ValueReference,
+            nvr: usize,
+            values: $values,
+            n_values: usize,
+        ) -> fmi3Status {
+            guard::<S>(c, $c_name, Some(Function::$function), |i| {
+                let (vrs, values) = $head::<S, _>(vr, nvr, values, n_values, $type_name)?;
+                i.$method(vrs, values)
+            })
+        }
+    };
 }
+
+accessor!(
+    /// `fmi3GetInt32` (the table's Integers).
+    get_int32, "fmi3GetInt32", GetInteger, typed_out, *mut fmi3Int32, "Int32", get_integer
+);
+accessor!(
+    /// `fmi3GetString`: the strings stay valid until the next `fmi3GetString`,
+    /// `fmi3Reset` or `fmi3FreeInstance`.
+    get_string, "fmi3GetString", GetString, typed_out, *mut fmi3String, "String", get_string
+);
+accessor!(
+    /// `fmi3SetInt32`: all-or-nothing; out of `[min, max]` is `fmi3Error`.
+    set_int32, "fmi3SetInt32", SetInteger, typed_in, *const fmi3Int32, "Int32", set_integer
+);
 
 /// `fmi3GetBoolean`: writes `true` / `false`.
 ///
@@ -623,38 +667,14 @@ pub unsafe fn get_boolean<S: CoSimSlave>(
     n_values: usize,
 ) -> fmi3Status {
     guard::<S>(c, "fmi3GetBoolean", Some(Function::GetBoolean), |i| {
-        same_count(nvr, n_values)?;
-        let vrs = input(vr, nvr, "valueReferences")?;
         // Written as bytes (0 / 1): what the importer's buffer holds is never read as bool.
-        let values = output(values as *mut u8, nvr, "values")?;
-        check_types::<S>(vrs, "Boolean")?;
+        let (vrs, values) = typed_out::<S, _>(vr, nvr, values as *mut u8, n_values, "Boolean")?;
         for (&vr, value) in vrs.iter().zip(values.iter_mut()) {
             let mut b = [0i32];
             i.get_boolean(&[vr], &mut b)?;
             *value = u8::from(b[0] != 0);
         }
         Ok(Success::Ok)
-    })
-}
-
-/// `fmi3GetString`: the strings stay valid until the next `fmi3GetString`, `fmi3Reset`
-/// or `fmi3FreeInstance`.
-///
-/// # Safety
-/// See the module documentation.
-pub unsafe fn get_string<S: CoSimSlave>(
-    c: fmi3Instance,
-    vr: *const fmi3ValueReference,
-    nvr: usize,
-    values: *mut fmi3String,
-    n_values: usize,
-) -> fmi3Status {
-    guard::<S>(c, "fmi3GetString", Some(Function::GetString), |i| {
-        same_count(nvr, n_values)?;
-        let vrs = input(vr, nvr, "valueReferences")?;
-        let values = output(values, nvr, "values")?;
-        check_types::<S>(vrs, "String")?;
-        i.get_string(vrs, values)
     })
 }
 
@@ -670,9 +690,7 @@ pub unsafe fn set_float64<S: CoSimSlave>(
     n_values: usize,
 ) -> fmi3Status {
     guard::<S>(c, "fmi3SetFloat64", Some(Function::SetReal), |i| {
-        same_count(nvr, n_values)?;
-        let vrs = input(vr, nvr, "valueReferences")?;
-        let values = input(values, nvr, "values")?;
+        let (vrs, values) = typed_in::<S, _>(vr, nvr, values, n_values, "Float64")?;
         if let Some(time) = independent_value_reference(S::model_info()) {
             if vrs.contains(&time) {
                 return Err(CallError::error(format!(
@@ -681,28 +699,7 @@ pub unsafe fn set_float64<S: CoSimSlave>(
                 )));
             }
         }
-        check_types::<S>(vrs, "Float64")?;
         i.set_real(vrs, values)
-    })
-}
-
-/// `fmi3SetInt32`: all-or-nothing; out of `[min, max]` is `fmi3Error`.
-///
-/// # Safety
-/// See the module documentation.
-pub unsafe fn set_int32<S: CoSimSlave>(
-    c: fmi3Instance,
-    vr: *const fmi3ValueReference,
-    nvr: usize,
-    values: *const fmi3Int32,
-    n_values: usize,
-) -> fmi3Status {
-    guard::<S>(c, "fmi3SetInt32", Some(Function::SetInteger), |i| {
-        same_count(nvr, n_values)?;
-        let vrs = input(vr, nvr, "valueReferences")?;
-        let values = input(values, nvr, "values")?;
-        check_types::<S>(vrs, "Int32")?;
-        i.set_integer(vrs, values)
     })
 }
 
@@ -718,10 +715,7 @@ pub unsafe fn set_boolean<S: CoSimSlave>(
     n_values: usize,
 ) -> fmi3Status {
     guard::<S>(c, "fmi3SetBoolean", Some(Function::SetBoolean), |i| {
-        same_count(nvr, n_values)?;
-        let vrs = input(vr, nvr, "valueReferences")?;
-        let bytes = input(values, nvr, "values")?;
-        check_types::<S>(vrs, "Boolean")?;
+        let (vrs, bytes) = typed_in::<S, _>(vr, nvr, values, n_values, "Boolean")?;
         // Grown per value read, never sized by the importer's count.
         let mut values = Vec::new();
         for &b in bytes {
@@ -919,14 +913,35 @@ pub unsafe fn get_directional_derivative<S: CoSimSlave>(
         "fmi3GetDirectionalDerivative",
         Some(Function::GetDirectionalDerivative),
         |i| {
-            counts(n_unknowns, n_knowns, n_seed, n_sensitivity, false)?;
-            let unknowns = input(unknowns, n_unknowns, "unknowns")?;
-            let knowns = input(knowns, n_knowns, "knowns")?;
-            let seed = input(seed, n_seed, "seed")?;
-            let sensitivity = output(sensitivity, n_sensitivity, "sensitivity")?;
+            let (unknowns, knowns, seed, sensitivity) = derivative_args(
+                (unknowns, n_unknowns),
+                (knowns, n_knowns),
+                (seed, n_seed),
+                (sensitivity, n_sensitivity),
+                false,
+            )?;
             i.directional_derivative(unknowns, knowns, seed, sensitivity)
         },
     )
+}
+
+/// The arrays of a directional (`adjoint = false`) or adjoint derivative, their counts
+/// checked.
+#[allow(clippy::type_complexity)]
+unsafe fn derivative_args<'a>(
+    unknowns: (*const fmi3ValueReference, usize),
+    knowns: (*const fmi3ValueReference, usize),
+    seed: (*const fmi3Float64, usize),
+    sensitivity: (*mut fmi3Float64, usize),
+    adjoint: bool,
+) -> Result<(&'a [u32], &'a [u32], &'a [f64], &'a mut [f64]), CallError> {
+    counts(unknowns.1, knowns.1, seed.1, sensitivity.1, adjoint)?;
+    Ok((
+        input(unknowns.0, unknowns.1, "unknowns")?,
+        input(knowns.0, knowns.1, "knowns")?,
+        input(seed.0, seed.1, "seed")?,
+        output(sensitivity.0, sensitivity.1, "sensitivity")?,
+    ))
 }
 
 fn counts(
@@ -978,11 +993,13 @@ pub unsafe fn get_adjoint_derivative<S: CoSimSlave>(
         "fmi3GetAdjointDerivative",
         Some(Function::GetDirectionalDerivative),
         |i| {
-            counts(n_unknowns, n_knowns, n_seed, n_sensitivity, true)?;
-            let unknowns = input(unknowns, n_unknowns, "unknowns")?;
-            let knowns = input(knowns, n_knowns, "knowns")?;
-            let seed = input(seed, n_seed, "seed")?;
-            let sensitivity = output(sensitivity, n_sensitivity, "sensitivity")?;
+            let (unknowns, knowns, seed, sensitivity) = derivative_args(
+                (unknowns, n_unknowns),
+                (knowns, n_knowns),
+                (seed, n_seed),
+                (sensitivity, n_sensitivity),
+                true,
+            )?;
             if let Some(bad) = seed.iter().find(|x| !x.is_finite()) {
                 return Err(CallError::error(format!("seed {bad} is not finite")));
             }

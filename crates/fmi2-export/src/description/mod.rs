@@ -26,6 +26,8 @@ pub use xml::{
     model_description_xml, model_description_xml_with, try_model_description_xml,
     try_model_description_xml_with,
 };
+#[doc(hidden)]
+pub use xml::{write_default_experiment, write_unit_definitions};
 
 use crate::slave::{Causality, Initial, Variability};
 

@@ -274,7 +274,9 @@ fn write_co_simulation(w: &mut Writer<Vec<u8>>, info: &ModelInfo) -> io::Result<
     Ok(())
 }
 
-fn write_unit_definitions(w: &mut Writer<Vec<u8>>, info: &ModelInfo) -> io::Result<()> {
+/// Also written into the FMI 3.0 description (fmi3-export): the element is the same.
+#[doc(hidden)]
+pub fn write_unit_definitions(w: &mut Writer<Vec<u8>>, info: &ModelInfo) -> io::Result<()> {
     if info.units.is_empty() {
         // The XSD requires at least one Unit inside UnitDefinitions.
         return Ok(());
@@ -323,7 +325,9 @@ fn write_log_categories(w: &mut Writer<Vec<u8>>, info: &ModelInfo) -> io::Result
     Ok(())
 }
 
-fn write_default_experiment(w: &mut Writer<Vec<u8>>, info: &ModelInfo) -> io::Result<()> {
+/// Also written into the FMI 3.0 description (fmi3-export): the element is the same.
+#[doc(hidden)]
+pub fn write_default_experiment(w: &mut Writer<Vec<u8>>, info: &ModelInfo) -> io::Result<()> {
     let e = &info.default_experiment;
     let (start, stop, tolerance, step) = (
         real(e.start_time)?,
