@@ -472,3 +472,56 @@ fn shipped_library_is_stripped_but_keeps_its_exports() {
     assert!(!dir.join("bad.fmu").exists());
     let _ = fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_fmi3_fmu_holds_the_same_files_with_its_description_and_platform_tuple() {
+    let dir = scratch("fmi3");
+    let spec = spec(&dir, "x.fmu");
+    let fmi2 = collect_entries(&spec).unwrap();
+    let fmi3 = fmu_packager::collect_entries_fmi3(&spec, Vec::new()).unwrap();
+    assert_eq!(fmi2.len(), fmi3.len());
+    let library = fmi3
+        .iter()
+        .find(|e| e.name == "binaries/x86_64-linux/Packaged.so")
+        .expect("the library under the FMI 3.0 platform tuple");
+    assert_eq!(library.mode, LIBRARY_MODE);
+    let same_library = fmi2
+        .iter()
+        .find(|e| e.name == "binaries/linux64/Packaged.so")
+        .unwrap();
+    assert_eq!(library.data, same_library.data, "one binary for both FMUs");
+    assert!(!fmi3.iter().any(|e| e.name.starts_with("binaries/linux64/")));
+    let xml = fmi3
+        .iter()
+        .find(|e| e.name == "modelDescription.xml")
+        .unwrap();
+    assert_eq!(
+        String::from_utf8(xml.data.clone()).unwrap(),
+        fmi3_export::model_description_xml3(&INFO)
+    );
+    // Documentation and resources are the FMI 2.0 FMU's.
+    for entry in fmi2.iter().filter(|e| !e.name.starts_with("binaries/")) {
+        if entry.name != "modelDescription.xml" {
+            assert!(fmi3.contains(entry), "{} differs", entry.name);
+        }
+    }
+    let names: Vec<&str> = fmi3.iter().map(|e| e.name.as_str()).collect();
+    let mut sorted = names.clone();
+    sorted.sort_unstable();
+    assert_eq!(names, sorted);
+    // Written like the FMI 2.0 one: a zip that reads back with the same entries.
+    let out = PackageSpec {
+        out: dir.join("fmi3/x.fmu"),
+        ..spec
+    };
+    let path = fmu_packager::package_fmu3_with(&out, Vec::new()).unwrap();
+    let mut archive = zip::ZipArchive::new(fs::File::open(path).unwrap()).unwrap();
+    let mut read = Vec::new();
+    archive
+        .by_name("binaries/x86_64-linux/Packaged.so")
+        .unwrap()
+        .read_to_end(&mut read)
+        .unwrap();
+    assert_eq!(read, library.data);
+    let _ = fs::remove_dir_all(&dir);
+}
