@@ -55,6 +55,10 @@ pub struct Instance3<S: CoSimSlave> {
     /// Set for the duration of every call (FMI 3.0 forbids concurrent calls on one
     /// instance; this turns the violation into `fmi3Error`).
     busy: AtomicBool,
+    /// The importer's `logMessage`, also used directly (without the shared logger's lock)
+    /// to refuse a call made while another one runs, e.g. from inside the callback itself:
+    /// that call must not wait for the lock the running call holds.
+    clog: CLogger,
     inner: Instance<S>,
 }
 
@@ -116,10 +120,10 @@ unsafe fn enter<S: CoSimSlave>(ptr: *mut Instance3<S>, name: &str) -> bool {
          threads, or a call from inside the logger callback); FMI 3.0 forbids calling one \
          instance concurrently: this call was refused and changed nothing"
     );
-    let inner = std::ptr::addr_of!((*ptr).inner);
-    // SAFETY: see `Instance::logger_ptr`.
+    // SAFETY: `clog` is written once, at instantiation, and only read afterwards.
+    let clog = *std::ptr::addr_of!((*ptr).clog);
     let _ = catch_unwind(AssertUnwindSafe(|| {
-        (*Instance::logger_ptr(inner)).emit(fmi2Status::fmi2Error, "logStatusError", &message)
+        clog.send(fmi2Status::fmi2Error, "logStatusError", &message)
     }));
     false
 }
@@ -296,6 +300,7 @@ unsafe fn typed_in<'a, S: CoSimSlave, T>(
 // ---------------------------------------------------------------------- instantiation
 
 /// The importer's `logMessage` as the shared logger's Rust sink.
+#[derive(Clone, Copy)]
 struct CLogger {
     callback: Option<fmi3LogMessageCallback>,
     environment: fmi3InstanceEnvironment,
@@ -421,6 +426,7 @@ pub unsafe fn instantiate_co_simulation<S: CoSimSlave>(
             Ok(inner) => Box::into_raw(Box::new(Instance3 {
                 tag: INSTANCE3_TAG,
                 busy: AtomicBool::new(false),
+                clog: logger,
                 inner,
             })) as fmi3Instance,
             Err(_) => std::ptr::null_mut(),
