@@ -9,9 +9,13 @@ use nalgebra::Complex;
 use crate::model::equilibrium::static_equilibrium;
 use crate::model::linear::jacobian;
 use crate::model::outputs::Outputs;
-use crate::model::params::Parameters;
+use crate::model::params::{
+    non_negative, positive, ParameterError, Parameters, Requirement, TrackModelKind,
+};
 use crate::model::profile::MeasuredProfile;
 use crate::model::system::{Inputs, ModelError, State, WheelsetTrack};
+use crate::model::track_coupling::DiscreteCoupling;
+use crate::names::{ParamId, ParamNames, RustNames, Setting};
 use crate::solver::{
     bounded_eigenvalues, rk4_max_stable_step, Dopri5, Rk4, SolverError, RK4_REAL_STABILITY_LIMIT,
 };
@@ -58,6 +62,11 @@ pub struct SolverSettings {
     /// Default [`DEFAULT_MAX_STEPS`] = 10^6 (a count, not a wall-time budget, so that the
     /// outcome is the same on every machine).
     pub max_steps: u64,
+    /// Fixed step over the discretely supported track (`track_model` = discrete), s: the
+    /// scheme of [`crate::model::track_coupling`], whose accuracy is set by the contact
+    /// dynamics (the track is stepped exactly). Default 5e-5 s: the impact peak of a 0.3 mm
+    /// flat at 80 km/h within 0.1 % of the converged one (docs/track.md, section 3.2).
+    pub track_step: f64,
 }
 
 impl Default for SolverSettings {
@@ -69,6 +78,7 @@ impl Default for SolverSettings {
             absolute_tolerance: 1e-10,
             max_step: 1e-3,
             max_steps: DEFAULT_MAX_STEPS,
+            track_step: 5e-5,
         }
     }
 }
@@ -100,16 +110,39 @@ impl Integrator {
     }
 }
 
+impl SolverSettings {
+    /// Checks the settings the chosen integrator uses; the error names the first bad one.
+    pub fn validate(&self) -> Result<(), ParameterError> {
+        match self.kind {
+            IntegratorKind::Rk4 => positive(ParamId::Rk4Step, self.rk4_step)?,
+            IntegratorKind::Dopri5 => {
+                non_negative(ParamId::RelativeTolerance, self.relative_tolerance)?;
+                non_negative(ParamId::AbsoluteTolerance, self.absolute_tolerance)?;
+                if self.relative_tolerance == 0.0 && self.absolute_tolerance == 0.0 {
+                    return Err(ParameterError {
+                        param: ParamId::RelativeTolerance,
+                        value: 0.0,
+                        requirement: Requirement::NotBothTolerancesZero,
+                    });
+                }
+                positive(ParamId::MaxStep, self.max_step)?;
+            }
+        }
+        if self.max_steps == 0 {
+            return Err(ParameterError {
+                param: ParamId::MaxSteps,
+                value: 0.0,
+                requirement: Requirement::AtLeastOne,
+            });
+        }
+        Ok(())
+    }
+}
+
 /// The integrator for `settings`, which must be valid and allow at least one step.
 fn checked_integrator(settings: &SolverSettings) -> Result<Integrator, ModelError> {
-    let integrator = Integrator::new(settings)
-        .map_err(|e| ModelError::Equilibrium(format!("integrator: {e}")))?;
-    if settings.max_steps == 0 {
-        return Err(ModelError::Equilibrium(
-            "integrator: solver.max_steps must be >= 1".to_string(),
-        ));
-    }
-    Ok(integrator)
+    settings.validate()?;
+    Integrator::new(settings).map_err(ModelError::Integrator)
 }
 
 /// A running simulation of the wheelset-track model.
@@ -121,6 +154,26 @@ pub struct Simulation {
     max_steps: u64,
     time: f64,
     state: State,
+    /// The discretely supported track and the wheelset's fixed-step scheme over it
+    /// (`track_model` = discrete); `None`: the lumped track, the state's own equations.
+    pub track: Option<Box<DiscreteCoupling>>,
+}
+
+/// The integrator for the discrete track: its step counter is the fixed track step's.
+fn discrete_integrator(settings: &SolverSettings) -> Result<Integrator, ModelError> {
+    if settings.kind == IntegratorKind::Dopri5 {
+        return Err(ModelError::Equilibrium(
+            "integrator: cross-constraint track solver: DOPRI5 is not available over the \
+             discretely supported track (it is stepped with its own fixed-step scheme, \
+             docs/track.md section 8): use RK4 and set the track step"
+                .to_string(),
+        ));
+    }
+    positive(ParamId::TrackStep, settings.track_step)?;
+    checked_integrator(&SolverSettings {
+        rk4_step: settings.track_step,
+        ..*settings
+    })
 }
 
 impl Simulation {
@@ -156,6 +209,18 @@ impl Simulation {
             reference_time: start_time,
             ..inputs
         };
+        if model.parameters.track_model == TrackModelKind::Discrete {
+            let integrator = discrete_integrator(settings)?;
+            let (coupling, state) = DiscreteCoupling::at_rest(&mut model, start_time)?;
+            return Ok(Self {
+                model,
+                integrator,
+                max_steps: settings.max_steps,
+                time: start_time,
+                state,
+                track: Some(Box::new(coupling)),
+            });
+        }
         let equilibrium = static_equilibrium(&mut model, start_time)?;
         let integrator = checked_integrator(settings)?;
         Ok(Self {
@@ -164,6 +229,7 @@ impl Simulation {
             max_steps: settings.max_steps,
             time: start_time,
             state: equilibrium.state,
+            track: None,
         })
     }
 
@@ -180,6 +246,22 @@ impl Simulation {
         // The contact inputs (trajectories) are rebuilt from the whole profile, as at
         // construction: a deterministic function of the parameters and the samples.
         let model = WheelsetTrack::with_measured_profiles(parameters, measured)?;
+        if model.parameters.track_model == TrackModelKind::Discrete {
+            // The track is built at rest; the caller restores its state
+            // ([`DiscreteCoupling::restore`]).
+            let integrator = discrete_integrator(settings)?;
+            let track = crate::model::track::DiscreteTrack::new(
+                model.parameters.discrete_track_parameters(),
+            )?;
+            return Ok(Self {
+                model,
+                integrator,
+                max_steps: settings.max_steps,
+                time,
+                state,
+                track: Some(Box::new(DiscreteCoupling::from_track(track))),
+            });
+        }
         let integrator = checked_integrator(settings)?;
         Ok(Self {
             model,
@@ -187,6 +269,7 @@ impl Simulation {
             max_steps: settings.max_steps,
             time,
             state,
+            track: None,
         })
     }
 
@@ -224,7 +307,33 @@ impl Simulation {
             max_steps,
             time,
             state,
+            track,
         } = self;
+        if let (Some(coupling), Integrator::Rk4(rk4)) = (track.as_mut(), &*integrator) {
+            if !(t_end.is_finite() && time.is_finite()) {
+                return Err(SolverError::NonFiniteTime {
+                    current: *time,
+                    target: t_end,
+                });
+            }
+            if t_end < *time {
+                return Err(SolverError::TargetInPast {
+                    current: *time,
+                    target: t_end,
+                });
+            }
+            if t_end == *time {
+                return Ok(());
+            }
+            let n = rk4.steps_for(t_end - *time)?;
+            if n > *max_steps {
+                return Err(SolverError::TooManySteps {
+                    max_steps: *max_steps,
+                    target: t_end,
+                });
+            }
+            return coupling.advance(model, time, state, t_end, n, rk4.step_size());
+        }
         match integrator {
             Integrator::Rk4(rk4) => {
                 if t_end.is_finite() && time.is_finite() && t_end > *time {
@@ -309,8 +418,13 @@ impl Rk4Stability {
     }
 
     /// The message for the user when the step is unstable: the step, the limit, the speed
-    /// and the fixes.
+    /// and the fixes, the settings named by their Rust field paths.
     pub fn message(&self) -> String {
+        self.describe(&RustNames)
+    }
+
+    /// [`Rk4Stability::message`] with the settings spelled by `names`.
+    pub fn describe(&self, names: &dyn ParamNames) -> String {
         let l = self.limiting_eigenvalue;
         // Name the mode: the creep-damped roll when the cheap bound explains the eigenvalue.
         let mode = if self.creep_roll_rate >= 0.5 * l.norm() {
@@ -326,13 +440,13 @@ impl Rk4Stability {
             )
         };
         format!(
-            "solver.rk4_step = {:.3e} s is unstable at vehicle.speed = {} m/s (t = {} s): the \
-             stiffest mode of the linearised model, lambda = {:.4e}{:+.4e}i 1/s ({mode}), \
-             needs |R(h lambda)| <= 1, RK4's stability limit (h |lambda| <= {:.4} on the \
-             negative real axis); here h |lambda| = {:.4} and |R| = {:.4}, so the largest \
-             stable step is {:.4e} s. Fixes: set solver.rk4_step <= {:.2e} s (half the limit, \
-             a margin for load peaks), or solver.method = 2 (DOPRI5, which adapts its step to \
-             the stiffness), or a higher vehicle.speed.",
+            "{step} = {:.3e} s is unstable at {speed} = {} m/s (t = {} s): the stiffest mode \
+             of the linearised model, lambda = {:.4e}{:+.4e}i 1/s ({mode}), needs \
+             |R(h lambda)| <= 1, RK4's stability limit (h |lambda| <= {:.4} on the negative \
+             real axis); here h |lambda| = {:.4} and |R| = {:.4}, so the largest stable step \
+             is {:.4e} s. Fixes: set {step} <= {:.2e} s (half the limit, a margin for load \
+             peaks), or {dopri5} (DOPRI5, which adapts its step to the stiffness), or a \
+             higher {speed}.",
             self.step,
             self.speed,
             self.time,
@@ -343,6 +457,9 @@ impl Rk4Stability {
             self.amplification,
             self.max_stable_step,
             self.suggested_step(),
+            step = names.name(ParamId::Rk4Step),
+            speed = names.name(ParamId::Speed),
+            dopri5 = names.setting(Setting::SolverMethod(IntegratorKind::Dopri5)),
         )
     }
 }
@@ -393,6 +510,11 @@ impl Simulation {
         let Integrator::Rk4(rk4) = &self.integrator else {
             return Ok(None);
         };
+        if self.track.is_some() {
+            // The discrete track is stepped exactly and the wheelset implicitly: no RK4
+            // stability limit (docs/track.md, section 8).
+            return Ok(None);
+        }
         rk4_stability_at(&self.model, self.time, &self.state, rk4.step_size()).map(Some)
     }
 }
