@@ -635,7 +635,8 @@ fn the_fmi3_description_follows_the_table() {
             doc.attr("CoSimulation", "canGetAndSetFMUState"),
             Some("true".into())
         );
-        // Every table variable once, typed, plus the independent variable.
+        // Every table variable once, typed, plus the independent variable when the table
+        // declares none.
         let typed = ["Float64", "Int32", "Boolean", "String"];
         let variables: Vec<&(String, Vec<(String, String)>)> = doc
             .elements
@@ -644,7 +645,8 @@ fn the_fmi3_description_follows_the_table() {
                 typed.contains(&tag.as_str()) && attrs.iter().any(|(k, _)| k == "valueReference")
             })
             .collect();
-        assert_eq!(variables.len(), info.variables.len() + 1);
+        let synthetic = fmi3_export::description::independent_value_reference(info).is_some();
+        assert_eq!(variables.len(), info.variables.len() + usize::from(synthetic));
         let independent = variables
             .iter()
             .filter(|(_, a)| {
