@@ -646,7 +646,10 @@ fn the_fmi3_description_follows_the_table() {
             })
             .collect();
         let synthetic = fmi3_export::description::independent_value_reference(info).is_some();
-        assert_eq!(variables.len(), info.variables.len() + usize::from(synthetic));
+        assert_eq!(
+            variables.len(),
+            info.variables.len() + usize::from(synthetic)
+        );
         let independent = variables
             .iter()
             .filter(|(_, a)| {
