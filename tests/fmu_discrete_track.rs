@@ -345,3 +345,33 @@ fn do_step_over_the_discrete_track_allocates_nothing() {
     let n = row("contact.left.N").get_real(&mut slave).unwrap();
     assert!(n > 1e4, "in contact ({n} N)");
 }
+
+/// Output derivatives are defined for the lumped track's states only: with the discrete
+/// track `fmi2GetRealOutputDerivatives` is refused naming the variable, writes nothing,
+/// and the instance steps on; the lumped track answers the same call.
+#[test]
+fn output_derivatives_are_refused_over_the_discrete_track_naming_the_variable() {
+    let n = vr("contact.left.N");
+    let mut lumped = round_wheels(0, 10.0);
+    let mut rate = [f64::NAN];
+    lumped
+        .get_real_output_derivatives(&[n], &[1], &mut rate)
+        .expect("the lumped track has output derivatives");
+    assert!(rate[0].is_finite());
+
+    let mut fmu = round_wheels(1, 10.0);
+    fmu.do_step(0.0, 1e-3, true).unwrap();
+    let mut value = [12345.0];
+    let refused = fmu
+        .get_real_output_derivatives(&[n], &[1], &mut value)
+        .expect_err("refused over the discrete track");
+    assert_eq!(refused.function, "fmi2GetRealOutputDerivatives");
+    assert!(
+        refused.message.contains("contact.left.N") && refused.message.contains("track.model"),
+        "names the variable and the track: {}",
+        refused.message
+    );
+    assert_eq!(value[0], 12345.0, "nothing written");
+    fmu.do_step(1e-3, 1e-3, true).expect("steps on");
+    assert!(get(&mut fmu, "contact.left.N").is_finite());
+}
