@@ -329,6 +329,13 @@ impl Simulation {
     /// `n = ceil((t_end - t) / rk4_step)` steps, known in advance, and refuses a call with
     /// `n > max_steps` before any work ([`SolverError::TooManySteps`], time unchanged);
     /// DOPRI5 stops after `max_steps` attempts at its last accepted point.
+    ///
+    /// On the lumped track both integrators end a step on each corner of a contact input
+    /// inside the interval ([`WheelsetTrack::next_input_corner`]): RK4 splits the interval
+    /// there into segments of equal steps (one step more per corner, at most `max_steps`
+    /// corners per call, else refused before any work), DOPRI5 lands on each corner within
+    /// the same budget of attempts. Corners within 1 % of a step (RK4) or 10 ns (DOPRI5) of
+    /// a segment's ends are stepped over.
     pub fn advance_to(&mut self, t_end: f64) -> Result<(), SolverError> {
         let Self {
             model,
@@ -366,24 +373,66 @@ impl Simulation {
         }
         match integrator {
             Integrator::Rk4(rk4) => {
-                if t_end.is_finite() && time.is_finite() && t_end > *time {
-                    let n = rk4.steps_for(t_end - *time)?;
-                    if n > *max_steps {
-                        return Err(SolverError::TooManySteps {
-                            max_steps: *max_steps,
-                            target: t_end,
-                        });
+                if !(t_end.is_finite() && time.is_finite() && t_end > *time) {
+                    // The integrator's own refusal (or the no-op at t_end == time).
+                    return rk4.advance(&*model, time, state, t_end);
+                }
+                let n = rk4.steps_for(t_end - *time)?;
+                let too_many = SolverError::TooManySteps {
+                    max_steps: *max_steps,
+                    target: t_end,
+                };
+                if n > *max_steps {
+                    return Err(too_many);
+                }
+                // Each corner inside adds at most one step; at most `max_steps` corners per
+                // call, counted before any work, so that a refused call changes nothing.
+                let gap = corner_gap(CORNER_GAP * rk4.step_size(), t_end);
+                let (mut t, mut corners) = (*time, 0u64);
+                loop {
+                    t = segment_end(model, t, t_end, gap);
+                    if t >= t_end {
+                        break;
+                    }
+                    corners += 1;
+                    if corners > *max_steps {
+                        return Err(too_many);
                     }
                 }
-                rk4.advance(&*model, time, state, t_end)
+                while *time < t_end {
+                    let end = segment_end(model, *time, t_end, gap);
+                    rk4.advance(&*model, time, state, end)?;
+                }
+                Ok(())
             }
             Integrator::Dopri5(dp) => {
-                let k1 = end_derivative.take_valid(model, *time, state);
-                let end = dp.advance_from(&*model, time, state, t_end, k1)?;
-                end_derivative.0 = end.map(|k| (*time, *state, model.rhs_context(*time), k));
+                let mut k1 = end_derivative.take_valid(model, *time, state);
+                if !(t_end.is_finite() && time.is_finite() && t_end > *time) {
+                    let end = dp.advance_from(&*model, time, state, t_end, k1)?;
+                    end_derivative.0 = end.map(|k| (*time, *state, model.rhs_context(*time), k));
+                    return Ok(());
+                }
+                // The segments share the call's budget of attempted steps.
+                let mut attempts = 0;
+                while *time < t_end {
+                    let end =
+                        segment_end(model, *time, t_end, corner_gap(DOPRI5_CORNER_GAP, t_end));
+                    k1 = dp.advance_counted(&*model, time, state, end, k1, &mut attempts)?;
+                }
+                end_derivative.0 = k1.map(|k| (*time, *state, model.rhs_context(*time), k));
                 Ok(())
             }
         }
+    }
+
+    /// The next corner of a contact input after the current time (more than 10 ns after
+    /// it), s, or `None`: where [`Simulation::advance_to`] ends a step, offered to an
+    /// importer that integrates the model itself (a Model Exchange time event) so that its
+    /// integrator restarts there too.
+    pub fn next_corner_time(&self) -> Option<f64> {
+        let gap = corner_gap(DOPRI5_CORNER_GAP, self.time);
+        let corner = self.model.next_input_corner(self.time + gap);
+        corner.is_finite().then_some(corner)
     }
 
     /// Outputs at the current time.
@@ -400,6 +449,32 @@ impl Simulation {
     pub fn set_speed(&mut self, speed: f64) -> Result<(), ModelError> {
         self.model.set_speed(self.time, speed)?;
         Ok(())
+    }
+}
+
+/// Corners of the contact input closer than this fraction of the RK4 step to a segment's
+/// start or to the target are stepped over, not stopped at (their effect is of the order
+/// of that offset; stopping would cost a step).
+const CORNER_GAP: f64 = 1e-2;
+
+/// The same for DOPRI5, s: corners within 10 ns of a segment's ends are stepped over.
+const DOPRI5_CORNER_GAP: f64 = 1e-8;
+
+/// `gap` (s), but at least 1000 roundings of `t`: no segment so short that the
+/// integrator's time cannot resolve it.
+fn corner_gap(gap: f64, t: f64) -> f64 {
+    gap.max(1e3 * f64::EPSILON * t.abs())
+}
+
+/// Where the RK4 segment from `t` towards `t_end` ends: the first corner of a contact input
+/// after `t + gap` ([`WheelsetTrack::next_input_corner`]) if it lies before `t_end - gap`,
+/// else `t_end`. Always `> t` for `t < t_end`, so a loop over segments ends.
+fn segment_end(model: &WheelsetTrack, t: f64, t_end: f64, gap: f64) -> f64 {
+    let corner = model.next_input_corner(t + gap);
+    if corner > t && corner < t_end - gap {
+        corner
+    } else {
+        t_end
     }
 }
 

@@ -1892,7 +1892,12 @@ fn wheelrail_model_exchange_with_rk4_reproduces_co_simulation() {
     }
 
     let me = wheelrail(fmi2ModelExchange);
-    me.start_model_exchange(stop);
+    me.init(stop);
+    let (_, mut next_event) = me.event_iteration();
+    assert_eq!(
+        unsafe { (me.me().enter_continuous_time_mode)(me.c) },
+        fmi2OK
+    );
     let api = me.me();
     let mut x = me.ok_read(api.get_continuous_states, WR_STATES);
     assert_eq!(me.get(n_left), n_cs[0], "the same initial equilibrium");
@@ -1902,13 +1907,41 @@ fn wheelrail_model_exchange_with_rk4_reproduces_co_simulation() {
         me.ok_read(api.get_derivatives, WR_STATES)
     };
     let mut n_me = vec![me.get(n_left)];
-    let substeps = (h / dt).round() as usize;
     let mut worst: f64 = 0.0;
-    for k in 0..steps {
-        for j in 0..substeps {
-            rk4_step(&rhs, k as f64 * h + j as f64 * dt, &mut x, dt);
+    let mut events = 0;
+    // The importer's RK4 with steps of at most dt, stopping at the time events (the
+    // trajectory's corners) as Co-Simulation does inside doStep: each piece in equal steps.
+    let substeps = |a: f64, b: f64, x: &mut Vec<f64>| {
+        let n = ((b - a) / dt * (1.0 - 1e-9)).ceil().max(1.0) as usize;
+        let step = (b - a) / n as f64;
+        for j in 0..n {
+            let t = a + j as f64 * step;
+            let t_next = if j + 1 == n {
+                b
+            } else {
+                a + (j + 1) as f64 * step
+            };
+            rk4_step(&rhs, t, x, t_next - t);
         }
-        let t = (k + 1) as f64 * h;
+    };
+    for k in 0..steps {
+        let (mut a, b) = (k as f64 * h, (k + 1) as f64 * h);
+        while let Some(te) = next_event.filter(|&te| te < b - 1e-2 * dt) {
+            assert!(te > a, "event at {te} s before {a} s");
+            substeps(a, te, &mut x);
+            assert_eq!(me.set_time(te), fmi2OK);
+            assert_eq!(me.set_states(&x), fmi2OK);
+            assert_eq!(unsafe { (api.enter_event_mode)(me.c) }, fmi2OK);
+            let (changed, next) = me.event_iteration();
+            assert!(!changed);
+            assert!(next.is_none_or(|n| n > te), "{next:?} after {te}");
+            assert_eq!(unsafe { (api.enter_continuous_time_mode)(me.c) }, fmi2OK);
+            next_event = next;
+            events += 1;
+            a = te;
+        }
+        substeps(a, b, &mut x);
+        let t = b;
         assert_eq!(me.set_time(t), fmi2OK);
         assert_eq!(me.set_states(&x), fmi2OK);
         // The indicators are read (the left wheel may lose contact after the flat: both
@@ -1930,6 +1963,7 @@ fn wheelrail_model_exchange_with_rk4_reproduces_co_simulation() {
         "peak N left: ME (importer RK4) {peak_me} N, CS {peak_cs} N; largest difference \
          of N at the communication points, relative to the static load, {worst:e}"
     );
+    assert!(events >= 1, "the window holds a corner of the trajectory");
     // The same RK4 on the same right-hand side with the same steps: they differ by the
     // rounding of the times and of the update's summation order only.
     assert!(worst <= 1e-9, "largest relative difference {worst:e}");

@@ -145,8 +145,14 @@ macro_rules! start3 {
                 $m::fmi3UpdateDiscreteStates(f.c, a, b, c, d, e, &mut next),
                 fmi3OK
             );
-            assert_eq!(flags, [false; 5], "no further update, no time event");
-            assert_eq!(next, 0.0);
+            assert_eq!(flags[..4], [false; 4], "no further update");
+            // A time event (WheelRail: the next corner of the wheel-centre trajectory) is
+            // ahead and finite; without one, nextEventTime is written as 0.
+            if flags[4] {
+                assert!(next.is_finite() && next > 0.0, "{next}");
+            } else {
+                assert_eq!(next, 0.0);
+            }
             assert_eq!($m::fmi3EnterContinuousTimeMode(f.c), fmi3OK);
         };
     }};

@@ -793,7 +793,7 @@ fn envelope_difference(a: &Trajectory, b: &Trajectory) -> Option<(f64, f64)> {
         value = value.max((x.1 - y.1).abs());
         slope = slope.max((x.2 - y.2).abs()).max((x.3 - y.3).abs());
     }
-    for (&s, &t) in ca.iter().zip(&cb) {
+    for (&s, &t) in ca.iter().zip(cb) {
         let (x, y) = (a.evaluate(s), b.evaluate(t));
         value = value.max((x.0 - y.0).abs()).max((s - t).abs() * y.1.abs());
     }
@@ -900,4 +900,52 @@ proptest! {
             nodes,
         );
     }
+}
+
+/// `next_corner_after` against a scan of every corner over neighbouring periods: strictly
+/// after `s`, within one period, and no corner in between; on a corner it gives the next
+/// one; without corners (a round wheel's smooth curve) it is infinite.
+#[test]
+fn next_corner_after_is_the_first_corner_ahead() {
+    let period = TAU * R;
+    // Two flats: two corners per revolution, one on a node, one between nodes.
+    let a = ChordFlat::new(R, 0.0, 0.05, 0.0).unwrap();
+    let b = ChordFlat::new(R, 0.0, 0.03, 2.0).unwrap();
+    let t = rolling_envelope(R, options(1024), |theta| {
+        a.deviation_at_angle(theta) + b.deviation_at_angle(theta)
+    })
+    .unwrap();
+    let curve = t.curve();
+    let corners = curve.corners().to_vec();
+    assert_eq!(corners.len(), 2, "{corners:?}");
+    let brute = |s: f64| {
+        let k0 = (s / period).floor() as i64;
+        (k0 - 1..=k0 + 1)
+            .flat_map(|k| corners.iter().map(move |c| c + k as f64 * period))
+            .filter(|&c| c > s)
+            .fold(f64::INFINITY, f64::min)
+    };
+    let mut probes: Vec<f64> = (0..2000)
+        .map(|k| (k as f64 * 0.618_033_988_749_895 % 1.0 - 0.3) * 7.0 * period)
+        .collect();
+    for k in -3..4 {
+        for c in &corners {
+            probes.push(c + k as f64 * period);
+        }
+    }
+    for s in probes {
+        let next = curve.next_corner_after(s);
+        assert!(
+            next > s && next - s <= period * (1.0 + 1e-12),
+            "{s} -> {next}"
+        );
+        let expected = brute(s);
+        assert!(
+            (next - expected).abs() <= 1e-12 * period.max(s.abs()),
+            "{s}: {next} vs {expected}"
+        );
+    }
+    assert_eq!(curve.next_corner_after(f64::NAN), f64::INFINITY);
+    let smooth = PeriodicCurve::from_fn(period, 64, |s| (1e-6 * s.sin(), 1e-6 * s.cos())).unwrap();
+    assert_eq!(smooth.next_corner_after(0.3), f64::INFINITY);
 }

@@ -815,6 +815,31 @@ impl WheelsetTrack {
         self.distance_at_reference + self.speed * (t - self.distance_reference_time)
     }
 
+    /// The first time after `t` (s) at which a wheel's contact input has a corner (a slope
+    /// jump of the stored trajectory: the pivot over a bridged hollow or a new flat's
+    /// centre), from `s(t) = s_ref + v (t - t_ref)`; `f64::INFINITY` when neither input has
+    /// corners (the raw deviation, a round wheel, the filtered trajectory), at `v <= 0`, or
+    /// for a non-finite `t`. The right-hand side is continuous there but its time
+    /// derivative jumps, so an integrator that ends a step on it keeps its order.
+    pub fn next_input_corner(&self, t: f64) -> f64 {
+        if !(self.speed > 0.0 && self.speed.is_finite()) {
+            return f64::INFINITY;
+        }
+        let s = self.distance_rolled(t);
+        let mut next = f64::INFINITY;
+        for wheel in &self.wheels {
+            if let Some(curve) = &wheel.contact_input {
+                let corner = curve.next_corner_after(s);
+                if corner.is_finite() {
+                    let at = self.distance_reference_time
+                        + (corner - self.distance_at_reference) / self.speed;
+                    next = next.min(at);
+                }
+            }
+        }
+        next
+    }
+
     /// What the right-hand side at time `t` reads besides `t`, the state and the constants
     /// fixed at construction, as bits: the suspension inputs at `t` (extrapolated), the
     /// distance rolled at `t`, the speed and what follows it, the static loads, the

@@ -169,6 +169,9 @@ pub struct PeriodicCurve {
     split_cells: Vec<SplitCell>,
     /// `n - 1` when `n` is a power of two (the cell index is then a mask), else 0.
     index_mask: u64,
+    /// Positions of the corners in `[0, P)`, increasing ([`PeriodicCurve::corners`]), for
+    /// [`PeriodicCurve::next_corner_after`].
+    corner_positions: Vec<f64>,
 }
 
 /// The cubic of one cell in powers of `t = u - floor(u)`, `u = s / h`: `y = c[0] + t (c[1] +
@@ -282,7 +285,7 @@ impl PeriodicCurve {
                 }
             })
             .collect();
-        Self {
+        let mut curve = Self {
             period,
             inverse_period: 1.0 / period,
             spacing,
@@ -292,7 +295,10 @@ impl PeriodicCurve {
             cells,
             split_cells,
             index_mask: if n.is_power_of_two() { n as u64 - 1 } else { 0 },
-        }
+            corner_positions: Vec::new(),
+        };
+        curve.corner_positions = curve.find_corners();
+        curve
     }
 
     /// The period, m.
@@ -311,7 +317,33 @@ impl PeriodicCurve {
     }
 
     /// Positions (m, in `[0, P)`, increasing) of the corners: where the slope jumps.
-    pub fn corners(&self) -> Vec<f64> {
+    pub fn corners(&self) -> &[f64] {
+        &self.corner_positions
+    }
+
+    /// The first corner strictly after `s` (m, any finite value): the smallest `c + k P > s`
+    /// over the corners `c` and integers `k`; `f64::INFINITY` for a curve without corners
+    /// or a non-finite `s`. O(log corners), no allocation.
+    pub fn next_corner_after(&self, s: f64) -> f64 {
+        if self.corner_positions.is_empty() || !s.is_finite() {
+            return f64::INFINITY;
+        }
+        // Compared as `base + c`, the value returned, so that the result is > s exactly; the
+        // period of `s` (rounded) and the next two, so that a corner on `s` itself, or a
+        // `base` rounded a little below `s`, still finds the next one.
+        let mut base = (s * self.inverse_period).floor() * self.period;
+        for _ in 0..3 {
+            let i = self.corner_positions.partition_point(|&c| base + c <= s);
+            if let Some(&c) = self.corner_positions.get(i) {
+                return base + c;
+            }
+            base += self.period;
+        }
+        // Only where a period is below the rounding of `s` (|s| >~ 2^52 P).
+        f64::INFINITY
+    }
+
+    fn find_corners(&self) -> Vec<f64> {
         let n = self.node_count();
         let mut out = Vec::new();
         for (i, node) in self.nodes[..n].iter().enumerate() {

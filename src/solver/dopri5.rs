@@ -450,6 +450,23 @@ impl Dopri5 {
         t_end: f64,
         k1: Option<SVector<f64, N>>,
     ) -> Result<Option<SVector<f64, N>>, SolverError> {
+        let mut attempts = 0;
+        self.advance_counted(system, t, x, t_end, k1, &mut attempts)
+    }
+
+    /// [`Dopri5::advance_from`] with the attempted steps counted in `attempts`, which may
+    /// carry the count of earlier calls: the cap of [`Dopri5::with_max_steps`] applies to
+    /// the total, so that several calls in a row (one interval split at known kinks of the
+    /// system) share one budget.
+    pub fn advance_counted<S: OdeSystem<N>, const N: usize>(
+        &mut self,
+        system: &S,
+        t: &mut f64,
+        x: &mut SVector<f64, N>,
+        t_end: f64,
+        k1: Option<SVector<f64, N>>,
+        attempts: &mut u64,
+    ) -> Result<Option<SVector<f64, N>>, SolverError> {
         if !check_interval(*t, t_end)? {
             return Ok(k1);
         }
@@ -470,7 +487,6 @@ impl Dopri5 {
             Some(h) => h.min(self.max_step),
             None => self.initial_step(system, *t, x, &k1, t_end - *t),
         };
-        let mut attempts: u64 = 0;
         let mut last_rejected = false;
         let mut nonfinite_trials: u32 = 0;
         loop {
@@ -495,13 +511,13 @@ impl Dopri5 {
                     step: h_try,
                 });
             }
-            if attempts >= self.max_steps {
+            if *attempts >= self.max_steps {
                 return Err(SolverError::TooManySteps {
                     max_steps: self.max_steps,
                     target: t_end,
                 });
             }
-            attempts += 1;
+            *attempts += 1;
 
             let step = step_to(system, *t, x, &k1, h_try, t_new);
             self.rhs_evaluations += 6;

@@ -93,10 +93,17 @@ def test_contact_loss_and_recovery_are_state_events(fmu):
     print(f"events at {events} s; CS crossings at {crossings} s")
     # Each loss and each recovery is one crossing (4 with the default contact input).
     assert len(crossings) >= 4 and len(crossings) % 2 == 0, crossings
-    assert len(events) == len(crossings), events
-    # CVode locates the roots of the event indicator; the linear interpolation of the CS
-    # samples is good to ~1e-7 s here (measured: 6e-8 s at most).
-    assert np.max(np.abs(events - crossings)) <= 1e-6
+    assert len(events) >= len(crossings), events
+    # Each crossing is an event: CVode locates the roots of the event indicator; the linear
+    # interpolation of the CS samples is good to ~1e-7 s here (measured: 6e-8 s at most).
+    nearest = np.array([np.min(np.abs(events - c)) for c in crossings])
+    assert np.max(nearest) <= 1e-6, (events, crossings)
+    # The other events are time events at the corners of the wheel-centre trajectory (the
+    # pivots over the flat), announced by the FMU in advance: the wheel is in contact
+    # there, the penetration far from its root.
+    others = np.array([e for e in events if np.min(np.abs(crossings - e)) > 1e-6])
+    assert len(others) == len(events) - len(crossings) >= 1, (events, crossings)
+    assert np.min(np.abs(np.interp(others, t, p))) > 1e-7, others
     n_cs, n_me = np.max(cs["contact.left.N"]), np.max(me["contact.left.N"])
     assert abs(n_me - n_cs) <= 1e-3 * n_cs
     assert np.min(me["contact.left.N"]) == 0.0, "the wheel does lift off"

@@ -297,8 +297,15 @@ impl ModelExchange for WheelRailSlave {
 
     /// An event is a contact change (or an input or parameter change the importer makes in
     /// Event Mode): nothing is discrete, no state jumps; the contact change is logged.
+    /// The next time event is the next corner of a contact input (the wheel-centre
+    /// trajectory's slope jumps, known in advance: docs/model_exchange.md), where the
+    /// right-hand side has a kink and Co-Simulation ends a step too.
     fn new_discrete_states(&mut self, log: &mut dyn Log) -> Result<EventInfo, SlaveError> {
         self.log_contact_changes(log)?;
-        Ok(EventInfo::done(false))
+        let next_event_time = self.ensure_simulation()?.next_corner_time();
+        Ok(EventInfo {
+            next_event_time,
+            ..EventInfo::done(false)
+        })
     }
 }
