@@ -98,7 +98,9 @@ fn methods(absolute_tolerance: f64) -> Vec<(String, String, f64, SolverSettings)
     let mut m = Vec::new();
     // 7.2e-5, 7.7e-5 and 8.4e-5 s: 14, 13 and 12 steps per 1 ms communication step (RK4
     // splits each into equal steps of at most h; 7e-5 s gives 15).
-    for h in [1e-5, 2e-5, 5e-5, 7e-5, 7.2e-5, 7.7e-5, 8.4e-5, 1e-4] {
+    for h in [
+        1e-5, 2e-5, 5e-5, 7e-5, 7.2e-5, 7.7e-5, 8.4e-5, 1e-4, 1.25e-4, 1.667e-4, 2e-4, 2.5e-4,
+    ] {
         let s = SolverSettings {
             kind: IntegratorKind::Rk4,
             rk4_step: h,

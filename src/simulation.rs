@@ -67,6 +67,12 @@ pub struct SolverSettings {
     /// dynamics (the track is stepped exactly). Default 5e-5 s: the impact peak of a 0.3 mm
     /// flat at 80 km/h within 0.1 % of the converged one (docs/track.md, section 3.2).
     pub track_step: f64,
+    /// On the lumped track, end the integrator's steps where the right-hand side has a
+    /// kink: RK4 at each contact loss and recovery (a sign change of a penetration,
+    /// located within the step) and, with DOPRI5 too, at each corner of the wheel-centre
+    /// trajectory (known in advance). `false`: equal steps straight through them (the
+    /// seed's). Default `true` (docs/performance.md, "Steps that end on the kinks").
+    pub locate_events: bool,
 }
 
 impl Default for SolverSettings {
@@ -79,6 +85,7 @@ impl Default for SolverSettings {
             max_step: 1e-3,
             max_steps: DEFAULT_MAX_STEPS,
             track_step: 5e-5,
+            locate_events: true,
         }
     }
 }
@@ -152,6 +159,8 @@ pub struct Simulation {
     pub integrator: Integrator,
     /// Cap on internal steps per [`Simulation::advance_to`] ([`SolverSettings::max_steps`]).
     max_steps: u64,
+    /// [`SolverSettings::locate_events`].
+    locate_events: bool,
     time: f64,
     state: State,
     /// The discretely supported track and the wheelset's fixed-step scheme over it
@@ -241,6 +250,7 @@ impl Simulation {
                 model,
                 integrator,
                 max_steps: settings.max_steps,
+                locate_events: settings.locate_events,
                 time: start_time,
                 state,
                 track: Some(Box::new(coupling)),
@@ -253,6 +263,7 @@ impl Simulation {
             model,
             integrator,
             max_steps: settings.max_steps,
+            locate_events: settings.locate_events,
             time: start_time,
             state: equilibrium.state,
             track: None,
@@ -284,6 +295,7 @@ impl Simulation {
                 model,
                 integrator,
                 max_steps: settings.max_steps,
+                locate_events: settings.locate_events,
                 time,
                 state,
                 track: Some(Box::new(DiscreteCoupling::from_track(track))),
@@ -295,6 +307,7 @@ impl Simulation {
             model,
             integrator,
             max_steps: settings.max_steps,
+            locate_events: settings.locate_events,
             time,
             state,
             track: None,
@@ -341,6 +354,7 @@ impl Simulation {
             model,
             integrator,
             max_steps,
+            locate_events,
             time,
             state,
             track,
@@ -385,6 +399,9 @@ impl Simulation {
                 if n > *max_steps {
                     return Err(too_many);
                 }
+                if !*locate_events {
+                    return rk4.advance(&*model, time, state, t_end);
+                }
                 // Each corner inside adds at most one step; at most `max_steps` corners per
                 // call, counted before any work, so that a refused call changes nothing.
                 let gap = corner_gap(CORNER_GAP * rk4.step_size(), t_end);
@@ -399,15 +416,16 @@ impl Simulation {
                         return Err(too_many);
                     }
                 }
+                let mut events = MAX_LOCATED_EVENTS;
                 while *time < t_end {
                     let end = segment_end(model, *time, t_end, gap);
-                    rk4.advance(&*model, time, state, end)?;
+                    rk4_segment(rk4, model, time, state, end, &mut events)?;
                 }
                 Ok(())
             }
             Integrator::Dopri5(dp) => {
                 let mut k1 = end_derivative.take_valid(model, *time, state);
-                if !(t_end.is_finite() && time.is_finite() && t_end > *time) {
+                if !(*locate_events && t_end.is_finite() && time.is_finite() && t_end > *time) {
                     let end = dp.advance_from(&*model, time, state, t_end, k1)?;
                     end_derivative.0 = end.map(|k| (*time, *state, model.rhs_context(*time), k));
                     return Ok(());
@@ -426,10 +444,13 @@ impl Simulation {
     }
 
     /// The next corner of a contact input after the current time (more than 10 ns after
-    /// it), s, or `None`: where [`Simulation::advance_to`] ends a step, offered to an
+    /// it), s, or `None` (none ahead, or [`SolverSettings::locate_events`] off): where [`Simulation::advance_to`] ends a step, offered to an
     /// importer that integrates the model itself (a Model Exchange time event) so that its
     /// integrator restarts there too.
     pub fn next_corner_time(&self) -> Option<f64> {
+        if !self.locate_events {
+            return None;
+        }
         let gap = corner_gap(DOPRI5_CORNER_GAP, self.time);
         let corner = self.model.next_input_corner(self.time + gap);
         corner.is_finite().then_some(corner)
@@ -476,6 +497,138 @@ fn segment_end(model: &WheelsetTrack, t: f64, t_end: f64, gap: f64) -> f64 {
     } else {
         t_end
     }
+}
+
+/// Contact losses and recoveries located per [`Simulation::advance_to`] call at most; past
+/// it the steps go on through them unlocated (bounded work: each costs at most
+/// `EVENT_ITERATIONS + 1` extra steps).
+const MAX_LOCATED_EVENTS: u32 = 64;
+/// Regula falsi (Illinois) iterations at most per located event.
+const EVENT_ITERATIONS: u32 = 8;
+/// A root within this fraction of the step of either end is left where it is.
+const EVENT_EDGE: f64 = 1e-3;
+
+/// RK4 from `*time` to `end` in equal steps of at most the nominal step (as
+/// [`Rk4::advance`]), ending a step at each sign change of a penetration inside a step
+/// (a contact loss or recovery, located by regula falsi on single RK4 steps from the
+/// step's start), after which the rest of the segment is split again into equal steps.
+fn rk4_segment(
+    rk4: &mut Rk4,
+    model: &WheelsetTrack,
+    time: &mut f64,
+    state: &mut State,
+    end: f64,
+    events: &mut u32,
+) -> Result<(), SolverError> {
+    'segment: loop {
+        let t0 = *time;
+        if !(end > t0) {
+            return Ok(());
+        }
+        if !crate::solver::all_finite(state) {
+            return Err(SolverError::NonFiniteInitialState { time: t0 });
+        }
+        let span = end - t0;
+        let n = rk4.steps_for(span)?;
+        let h = span / n as f64;
+        let mut delta = model.penetrations(t0, state);
+        for i in 0..n {
+            let t_i = *time;
+            let t_next = if i + 1 == n {
+                end
+            } else {
+                (t0 + (i + 1) as f64 * h).min(end)
+            };
+            let x_next = rk4.step(model, t_i, state, t_next);
+            if !crate::solver::all_finite(&x_next) {
+                return Err(SolverError::NonFiniteState {
+                    last_good_time: t_i,
+                });
+            }
+            let d_next = model.penetrations(t_next, &x_next);
+            if *events > 0 {
+                if let Some((t_star, x_star)) =
+                    locate_contact_change(rk4, model, t_i, state, delta, t_next, d_next)
+                {
+                    *events -= 1;
+                    *state = x_star;
+                    *time = t_star;
+                    continue 'segment;
+                }
+            }
+            *state = x_next;
+            *time = t_next;
+            delta = d_next;
+        }
+        return Ok(());
+    }
+}
+
+/// The first sign change of a penetration between `(t, x)` (penetrations `d0`) and the
+/// step's end `t1` (`d1`): the point just past the root, `(t*, x(t*))`, by the Illinois
+/// form of regula falsi on `g(tau) = delta_k(RK4 step of tau from (t, x))`; `None`
+/// without a sign change, for a root within [`EVENT_EDGE`] of the step's ends, or a
+/// non-finite trial.
+fn locate_contact_change(
+    rk4: &mut Rk4,
+    model: &WheelsetTrack,
+    t: f64,
+    x: &State,
+    d0: [f64; 2],
+    t1: f64,
+    d1: [f64; 2],
+) -> Option<(f64, State)> {
+    let h = t1 - t;
+    // The wheel whose linearly interpolated crossing comes first.
+    let mut first: Option<(usize, f64)> = None;
+    for k in 0..2 {
+        if (d0[k] > 0.0) != (d1[k] > 0.0) {
+            let tau = h * d0[k] / (d0[k] - d1[k]);
+            if first.is_none_or(|(_, f)| tau < f) {
+                first = Some((k, tau));
+            }
+        }
+    }
+    let (k, _) = first?;
+    let (mut a, mut ga) = (0.0, d0[k]);
+    let (mut b, mut gb) = (h, d1[k]);
+    let mut past: Option<(f64, State)> = None;
+    let mut side = 0i8;
+    for _ in 0..EVENT_ITERATIONS {
+        let tau = (b - gb * (b - a) / (gb - ga)).clamp(a, b);
+        if !(tau > a && tau < b) {
+            break;
+        }
+        let t_tau = t + tau;
+        let x_tau = rk4.step(model, t, x, t_tau);
+        if !crate::solver::all_finite(&x_tau) {
+            return None;
+        }
+        let g = model.penetrations(t_tau, &x_tau)[k];
+        if (g > 0.0) == (ga > 0.0) {
+            (a, ga) = (tau, g);
+            if side == -1 {
+                gb *= 0.5;
+            }
+            side = -1;
+        } else {
+            (b, gb) = (tau, g);
+            past = Some((t_tau, x_tau));
+            if side == 1 {
+                ga *= 0.5;
+            }
+            side = 1;
+        }
+        if b - a <= 1e-6 * h {
+            break;
+        }
+    }
+    let (t_star, x_star) = past?;
+    let tau = t_star - t;
+    if tau < EVENT_EDGE * h || tau > (1.0 - EVENT_EDGE) * h {
+        return None;
+    }
+    Some((t_star, x_star))
 }
 
 /// Linear stability of the fixed RK4 step at one state of the simulation

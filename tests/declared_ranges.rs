@@ -392,6 +392,25 @@ fn random_sets_inside_the_declared_ranges_initialize_or_name_a_constraint() {
             let r = real(&format!("wheel.{side}.radius"));
             let d = real(&format!("wheel.{side}.flat.depth"));
             let l = real(&format!("wheel.{side}.flat.length"));
+            if integer(&format!("wheel.{side}.flat.shape")) == 1 {
+                // A new (chord) flat: the length limit of every flat on the length given,
+                // and its own constraints ("chord flat", docs/parameters.md): the chord
+                // shorter than the diameter, a length given alone at most 0.01 m deep,
+                // depth and length given together on the chord relation to 1e-6.
+                if l >= std::f64::consts::PI * r {
+                    violated.push("flat length");
+                }
+                let chord = (0.5 * l).powi(2);
+                let sagitta = 2.0 * r * d - d * d;
+                let off_relation =
+                    d > 0.0 && l > 0.0 && (chord - sagitta).abs() > 1e-6 * chord.max(sagitta);
+                let too_deep =
+                    d == 0.0 && l > 0.0 && l < 2.0 * r && { r - (r * r - chord).sqrt() > 0.01 };
+                if l >= 2.0 * r || off_relation || too_deep {
+                    violated.push("chord flat");
+                }
+                continue;
+            }
             let l = if l == 0.0 { (16.0 * r * d).sqrt() } else { l };
             if l >= std::f64::consts::PI * r {
                 violated.push("flat length");

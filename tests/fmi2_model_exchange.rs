@@ -436,6 +436,7 @@ struct Api {
     reset: fmi2ResetTYPE,
     get_real: fmi2GetRealTYPE,
     set_real: fmi2SetRealTYPE,
+    set_boolean: fmi2SetBooleanTYPE,
     get_fmu_state: fmi2GetFMUstateTYPE,
     set_fmu_state: fmi2SetFMUstateTYPE,
     free_fmu_state: fmi2FreeFMUstateTYPE,
@@ -490,6 +491,7 @@ macro_rules! api {
             reset: $m::fmi2Reset,
             get_real: $m::fmi2GetReal,
             set_real: $m::fmi2SetReal,
+            set_boolean: $m::fmi2SetBoolean,
             get_fmu_state: $m::fmi2GetFMUstate,
             set_fmu_state: $m::fmi2SetFMUstate,
             free_fmu_state: $m::fmi2FreeFMUstate,
@@ -1881,7 +1883,18 @@ fn wheelrail_derivative_dependencies_are_those_of_the_right_hand_side() {
 fn wheelrail_model_exchange_with_rk4_reproduces_co_simulation() {
     let (stop, h, dt) = (0.06, 1e-4, 1e-5);
     let n_left = "contact.left.N";
+    // Equal RK4 steps straight through the contact changes and corners on both sides
+    // (`solver.locate_events = false`: Co-Simulation does not end steps there, Model
+    // Exchange announces no time events); the time events are checked on their own below.
+    let equal_steps = |fmu: &Fmu| {
+        let vr = fmu.vr("solver.locate_events");
+        assert_eq!(
+            unsafe { (fmu.api.set_boolean)(fmu.c, &vr, 1, &fmi2False) },
+            fmi2OK
+        );
+    };
     let cs = wheelrail(fmi2CoSimulation);
+    equal_steps(&cs);
     cs.init(stop);
     let steps = (stop / h).round() as usize;
     let mut n_cs = vec![cs.get(n_left)];
@@ -1892,8 +1905,13 @@ fn wheelrail_model_exchange_with_rk4_reproduces_co_simulation() {
     }
 
     let me = wheelrail(fmi2ModelExchange);
+    equal_steps(&me);
     me.init(stop);
-    let (_, mut next_event) = me.event_iteration();
+    let (_, next_event) = me.event_iteration();
+    assert_eq!(
+        next_event, None,
+        "no time events with solver.locate_events = false"
+    );
     assert_eq!(
         unsafe { (me.me().enter_continuous_time_mode)(me.c) },
         fmi2OK
@@ -1907,41 +1925,13 @@ fn wheelrail_model_exchange_with_rk4_reproduces_co_simulation() {
         me.ok_read(api.get_derivatives, WR_STATES)
     };
     let mut n_me = vec![me.get(n_left)];
+    let substeps = (h / dt).round() as usize;
     let mut worst: f64 = 0.0;
-    let mut events = 0;
-    // The importer's RK4 with steps of at most dt, stopping at the time events (the
-    // trajectory's corners) as Co-Simulation does inside doStep: each piece in equal steps.
-    let substeps = |a: f64, b: f64, x: &mut Vec<f64>| {
-        let n = ((b - a) / dt * (1.0 - 1e-9)).ceil().max(1.0) as usize;
-        let step = (b - a) / n as f64;
-        for j in 0..n {
-            let t = a + j as f64 * step;
-            let t_next = if j + 1 == n {
-                b
-            } else {
-                a + (j + 1) as f64 * step
-            };
-            rk4_step(&rhs, t, x, t_next - t);
-        }
-    };
     for k in 0..steps {
-        let (mut a, b) = (k as f64 * h, (k + 1) as f64 * h);
-        while let Some(te) = next_event.filter(|&te| te < b - 1e-2 * dt) {
-            assert!(te > a, "event at {te} s before {a} s");
-            substeps(a, te, &mut x);
-            assert_eq!(me.set_time(te), fmi2OK);
-            assert_eq!(me.set_states(&x), fmi2OK);
-            assert_eq!(unsafe { (api.enter_event_mode)(me.c) }, fmi2OK);
-            let (changed, next) = me.event_iteration();
-            assert!(!changed);
-            assert!(next.is_none_or(|n| n > te), "{next:?} after {te}");
-            assert_eq!(unsafe { (api.enter_continuous_time_mode)(me.c) }, fmi2OK);
-            next_event = next;
-            events += 1;
-            a = te;
+        for j in 0..substeps {
+            rk4_step(&rhs, k as f64 * h + j as f64 * dt, &mut x, dt);
         }
-        substeps(a, b, &mut x);
-        let t = b;
+        let t = (k + 1) as f64 * h;
         assert_eq!(me.set_time(t), fmi2OK);
         assert_eq!(me.set_states(&x), fmi2OK);
         // The indicators are read (the left wheel may lose contact after the flat: both
@@ -1963,7 +1953,6 @@ fn wheelrail_model_exchange_with_rk4_reproduces_co_simulation() {
         "peak N left: ME (importer RK4) {peak_me} N, CS {peak_cs} N; largest difference \
          of N at the communication points, relative to the static load, {worst:e}"
     );
-    assert!(events >= 1, "the window holds a corner of the trajectory");
     // The same RK4 on the same right-hand side with the same steps: they differ by the
     // rounding of the times and of the update's summation order only.
     assert!(worst <= 1e-9, "largest relative difference {worst:e}");
@@ -2046,4 +2035,48 @@ fn wheelrail_model_exchange_needs_no_rk4_settings_and_has_physical_nominals() {
         .last(fmi2Error)
         .contains("x[5] (state state.sleeper.phi)"));
     assert_eq!(me.ok_read(me.me().get_continuous_states, WR_STATES), lifted);
+}
+
+/// Model Exchange announces the corners of the wheel-centre trajectory as time events
+/// (`nextEventTime`), the same times at which Co-Simulation ends an internal step: each
+/// event iteration gives the next corner after the current time, as the library's
+/// simulation computes it from the stored curves and the speed.
+#[test]
+fn wheelrail_announces_the_trajectory_corners_as_time_events() {
+    let p = wheelrail_fmu::variables::Config::default().effective_parameters();
+    let resources = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("resources");
+    let mut sim = wheelrail::simulation::Simulation::new(
+        p,
+        &wheelrail::simulation::SolverSettings::default(),
+        Some(&resources),
+        0.0,
+    )
+    .unwrap();
+    let mut expected = Vec::new();
+    while let Some(t) = sim.next_corner_time().filter(|&t| t < 0.5) {
+        expected.push(t);
+        let x = *sim.state();
+        sim.set_time_and_state(t, x);
+    }
+    assert!(expected.len() >= 3, "{expected:?}");
+    let me = wheelrail(fmi2ModelExchange);
+    me.init(0.5);
+    let mut announced = Vec::new();
+    let (_, mut next) = me.event_iteration();
+    let api = me.me();
+    assert_eq!(unsafe { (api.enter_continuous_time_mode)(me.c) }, fmi2OK);
+    let x = me.ok_read(api.get_continuous_states, WR_STATES);
+    while let Some(t) = next.filter(|&t| t < 0.5) {
+        announced.push(t);
+        // The importer reaches the event (states kept: only the time matters here).
+        assert_eq!(me.set_time(t), fmi2OK);
+        assert_eq!(me.set_states(&x), fmi2OK);
+        assert_eq!(unsafe { (api.enter_event_mode)(me.c) }, fmi2OK);
+        let (changed, n) = me.event_iteration();
+        assert!(!changed);
+        assert!(n.is_none_or(|n| n > t), "{n:?} after {t}");
+        next = n;
+        assert_eq!(unsafe { (api.enter_continuous_time_mode)(me.c) }, fmi2OK);
+    }
+    assert_eq!(announced, expected);
 }

@@ -32,7 +32,12 @@ fn passage(sim: &mut Simulation, t_end: f64) -> Vec<[f64; 2]> {
 fn lumped_track_is_the_previous_code_path_bit_for_bit() {
     let p = Config::default().effective_parameters();
     assert_eq!(p.track_model, TrackModelKind::Lumped, "the default track");
-    let settings = SolverSettings::default();
+    // Equal steps (the located events and corners are the simulation layer's, held to the
+    // convergence order by tests/simulation.rs).
+    let settings = SolverSettings {
+        locate_events: false,
+        ..SolverSettings::default()
+    };
     let mut sim = Simulation::new(p.clone(), &settings, Some(&resources()), 0.0).unwrap();
     assert!(sim.track.is_none());
     let new = passage(&mut sim, 0.5);

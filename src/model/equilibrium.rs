@@ -496,9 +496,20 @@ fn polish(
     if resolved(model, t, &q, place_reference) {
         return Ok(finish(model, t, q, iterations, place_reference));
     }
+    // The likely cause when the rigid balance already unloads a wheel: say so.
+    let closed = closed_form_loads(model, t);
+    let cause = match (0..2).find(|&i| closed[i] <= 0.0) {
+        Some(i) => format!(
+            "; the closed-form contact loads without creep and curve terms, N_L = {:.6e} N, \
+             N_R = {:.6e} N, ask for a negative load: the {} wheel probably lifts off (the \
+             suspension's roll moment is more than the contact loads can balance)",
+            closed[0], closed[1], SIDES[i]
+        ),
+        None => String::new(),
+    };
     Err(ModelError::Equilibrium(format!(
         "Newton did not converge after {iterations} iterations (largest residual {:.3e} N, \
-         load scale {:.3e} N)",
+         load scale {:.3e} N){cause}",
         r.amax(),
         scale
     )))

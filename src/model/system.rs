@@ -815,6 +815,16 @@ impl WheelsetTrack {
         self.distance_at_reference + self.speed * (t - self.distance_reference_time)
     }
 
+    /// The penetrations `[delta_L, delta_R]` (m) at time `t` and state `x` on the lumped
+    /// track: `delta = z_r - (z_w + arm phi_w) - input` as in [`WheelsetTrack::wheel_side`]
+    /// (positive in contact), without the forces. Their sign changes are the contact losses
+    /// and recoveries, where the normal force `~ delta^1.5` switches on or off.
+    #[inline]
+    pub fn penetrations(&self, t: f64, x: &State) -> [f64; 2] {
+        let inputs = self.contact_inputs(self.distance_rolled(t));
+        [0, 1].map(|i| x[Z_RL + i] - (x[Z_W] + self.wheels[i].arm * x[PHI_W]) - inputs[i])
+    }
+
     /// The first time after `t` (s) at which a wheel's contact input has a corner (a slope
     /// jump of the stored trajectory: the pivot over a bridged hollow or a new flat's
     /// centre), from `s(t) = s_ref + v (t - t_ref)`; `f64::INFINITY` when neither input has

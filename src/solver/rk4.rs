@@ -122,6 +122,20 @@ impl Rk4 {
         Ok(n as u64)
     }
 
+    /// One step from `(t, x)` to `t_next` (`h = t_next - t`), counted: the building block
+    /// of a caller that places the steps itself (the simulation layer's located events).
+    #[inline]
+    pub fn step<S: OdeSystem<N>, const N: usize>(
+        &mut self,
+        system: &S,
+        t: f64,
+        x: &SVector<f64, N>,
+        t_next: f64,
+    ) -> SVector<f64, N> {
+        self.rhs_evaluations += 4;
+        step_to(system, t, x, t_next - t, t_next)
+    }
+
     /// Advances `(t, x)` exactly to `t_end`.
     ///
     /// The interval is split into `n` equal steps ([`Rk4::steps_for`]), `h = (t_end - t)/n`;

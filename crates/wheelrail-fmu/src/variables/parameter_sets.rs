@@ -5,12 +5,13 @@
 //! The one shipped set is [`seed_settings`]: the seed paper's contact formulation
 //! ([`Parameters::seed`]: the raw radial deviation into the Hertz spring, the roll-rate term
 //! in the longitudinal creepage, unsaturated creep forces) with the seed's integrator
-//! (fixed-step RK4 at the default internal step). The packager writes it into the FMU as an
+//! (fixed-step RK4 at 1e-5 s, equal steps straight through contact changes). The packager writes it into the FMU as an
 //! SSP parameter-values file (docs/results.md).
 
 use fmi2_export::slave::{Causality, ScalarVariable};
 use fmi2_export::table::Access;
 use wheelrail::model::params::Parameters;
+use wheelrail::simulation::{IntegratorKind, SolverSettings};
 
 use super::{Config, WheelRailSlave, TABLE};
 
@@ -33,14 +34,26 @@ pub struct Setting {
 /// The rows that define the seed's integrator. They are part of the seed set even while
 /// the defaults agree with them, so that the set keeps restoring the seed's solver if the
 /// defaults change (their values still come from the seed configuration).
-const SEED_SOLVER_ROWS: [&str; 2] = ["solver.method", "solver.rk4_step"];
+const SEED_SOLVER_ROWS: [&str; 3] = ["solver.method", "solver.rk4_step", "solver.locate_events"];
 
-/// The seed's configuration: [`Parameters::seed`] and the seed's solver (fixed-step RK4,
-/// the default internal step); every other setting as in [`Config::default`].
+/// The seed's internal RK4 step, s: the step today's docs/results.md was computed with
+/// (the seed does not state one; docs/model.md, section 6).
+pub const SEED_RK4_STEP: f64 = 1e-5;
+
+/// The seed's configuration: [`Parameters::seed`] and the seed's solver (fixed-step RK4 at
+/// [`SEED_RK4_STEP`], equal steps straight through contact changes); every other setting
+/// as in [`Config::default`].
 pub fn seed_config() -> Config {
+    let default = Config::default();
     Config {
         parameters: Parameters::seed(),
-        ..Config::default()
+        solver: SolverSettings {
+            kind: IntegratorKind::Rk4,
+            rk4_step: SEED_RK4_STEP,
+            locate_events: false,
+            ..default.solver
+        },
+        ..default
     }
 }
 
@@ -122,8 +135,12 @@ mod tests {
         );
         assert_eq!(named(&set, "solver.method"), Some(&SetValue::Integer(1)));
         assert_eq!(named(&set, "solver.rk4_step"), Some(&SetValue::Real(1e-5)));
-        // Nothing else: the seed formulation changes the contact only.
-        assert_eq!(set.len(), 5, "{set:?}");
+        assert_eq!(
+            named(&set, "solver.locate_events"),
+            Some(&SetValue::Boolean(false))
+        );
+        // Nothing else: the seed formulation changes the contact and the solver only.
+        assert_eq!(set.len(), 6, "{set:?}");
         for s in &set {
             assert_eq!(
                 s.variable.causality,

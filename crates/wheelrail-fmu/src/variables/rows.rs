@@ -376,6 +376,10 @@ fn declare(t: &mut Rows<WheelRailSlave>) {
         .parameter().model_param(ParamId::MaxSteps).range(1, i32::MAX).source("our choice (docs/parameters.md, section 1)")
         .get(|s| s.config.solver.max_steps.min(i32::MAX as u64) as i32)
         .set(|s, v| s.set_fixed(|c| c.solver.max_steps = v.max(1) as u64));
+    t.boolean(87, "solver.locate_events", "End the integrator's internal steps where the right-hand side has a kink (track.model = 0): RK4 at each contact loss and recovery (the penetration's sign change, located within the step by regula falsi, at most 64 per communication step) and, with DOPRI5 too, at each corner of the wheel-centre trajectory (contact.irregularity_input = 1; known in advance, and announced as time events in Model Exchange). Keeps RK4's fourth order through impacts with contact loss (docs/performance.md, section \"Steps that end on the kinks\"); false = equal steps straight through them (the seed's).")
+        .parameter()
+        .source("our choice (docs/performance.md, \"Steps that end on the kinks\"); the seed parameter set: false")
+        .access(config!(solver.locate_events));
     t.integer(90, "coupling.mode", "0: standalone (the seed's fixed coach; static loads F_A, F_B act through the suspension); 1: coupled to a vehicle model: the suspension's upper ends follow bogie.*.z/v from the unloaded reference, no internal static preload, suspension.*.F is what the partner applies to its bogie frame (docs/coupling.md).")
         .parameter().range(0, 1).source("docs/coupling.md")
         .get(|s| match s.config.parameters.coupling_mode { CouplingMode::Standalone => 0, CouplingMode::Coupled => 1 })
