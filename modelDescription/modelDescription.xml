@@ -78,7 +78,7 @@
   <DefaultExperiment startTime="0" stopTime="0.5" tolerance="1e-6" stepSize="0.0001"/>
   <ModelVariables>
     <!-- index 1 -->
-    <ScalarVariable name="vehicle.speed" valueReference="1" description="Forward speed v (seed: v). Tunable: may change between steps; the distance rolled stays continuous. The creep damping of the roll grows as 1/v: the RK4 stability constraint (see solver.rk4_step) bounds the speed from below for a given step (0.013 m/s at the default 1e-5 s)." causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="vehicle.speed" valueReference="1" description="Forward speed v (seed: v). Tunable: may change between steps; the distance rolled stays continuous. The creep damping of the roll grows as 1/v: the RK4 stability constraint (see solver.rk4_step) bounds the speed from below for a given step (0.013 m/s at the default 1e-5 s, 0.16 m/s at 1.25e-4 s)." causality="parameter" variability="tunable" initial="exact">
       <Real unit="m/s" min="0.1" max="40" start="13.88888888888889"/>
     </ScalarVariable>
     <!-- index 2 -->
@@ -222,7 +222,7 @@
       <Integer min="1" max="2" start="1"/>
     </ScalarVariable>
     <!-- index 37 -->
-    <ScalarVariable name="solver.rk4_step" valueReference="81" description="RK4 internal step; the last step before a communication point is shortened to land on it. RK4 stability constraint: the step must satisfy RK4&apos;s stability limit for the model linearised at the initial state (it shrinks at low speed, with a stiff track or light masses); a step beyond it is refused at initialization with the largest stable step in the message." causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="solver.rk4_step" valueReference="81" description="RK4 internal step: each communication step is split into equal steps of at most this. Default 1e-5 s, stable over every declared range; with solver.locate_events, 1.25e-4 s keeps the peak normal force of the default passage and of a 0.3 mm flat at 80 km/h within 0.1 % of a converged reference at ~600x real time (docs/performance.md, section &quot;Steps that end on the kinks&quot;). RK4 stability constraint: the step must satisfy RK4&apos;s stability limit for the model linearised at the initial state (it shrinks at low speed, with a stiff track or light masses); a step beyond it is refused at initialization with the largest stable step in the message." causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="1e-9" max="0.0005" start="1e-5"/>
     </ScalarVariable>
     <!-- index 38 -->

@@ -41,13 +41,19 @@ pub enum IntegratorKind {
     Dopri5,
 }
 
+/// Default RK4 internal step, s ([`SolverSettings::rk4_step`]).
+pub const DEFAULT_RK4_STEP: f64 = 1e-5;
+
 /// Integrator settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SolverSettings {
     /// Integrator. Default RK4 (seed: "fourth order Runge-Kutta method").
     pub kind: IntegratorKind,
-    /// RK4 internal step, s. Default 1e-5 s (docs/parameters.md, solver settings); the
-    /// last step before each communication point is shortened to land on it.
+    /// RK4 internal step, s. Default [`DEFAULT_RK4_STEP`] = 1e-5 s, stable over every
+    /// declared parameter range; with [`SolverSettings::locate_events`], 1.25e-4 s keeps
+    /// the peak normal force of the default passage and of a 0.3 mm flat at 80 km/h within
+    /// 0.1 % of a converged reference at ~600x real time (docs/performance.md, "Steps that
+    /// end on the kinks"). Each communication step is split into equal steps of at most this.
     pub rk4_step: f64,
     /// DOPRI5 relative tolerance. Default 1e-6.
     pub relative_tolerance: f64,
@@ -79,7 +85,7 @@ impl Default for SolverSettings {
     fn default() -> Self {
         Self {
             kind: IntegratorKind::Rk4,
-            rk4_step: 1e-5,
+            rk4_step: DEFAULT_RK4_STEP,
             relative_tolerance: 1e-6,
             absolute_tolerance: 1e-10,
             max_step: 1e-3,

@@ -234,7 +234,7 @@ fn declare(t: &mut Rows<WheelRailSlave>) {
     t.state_version(4);
 
     // ---------------------------------------------------------------- parameters
-    t.real(1, "vehicle.speed", "Forward speed v (seed: v). Tunable: may change between steps; the distance rolled stays continuous. The creep damping of the roll grows as 1/v: the RK4 stability constraint (see solver.rk4_step) bounds the speed from below for a given step (0.013 m/s at the default 1e-5 s).")
+    t.real(1, "vehicle.speed", "Forward speed v (seed: v). Tunable: may change between steps; the distance rolled stays continuous. The creep damping of the roll grows as 1/v: the RK4 stability constraint (see solver.rk4_step) bounds the speed from below for a given step (0.013 m/s at the default 1e-5 s, 0.16 m/s at 1.25e-4 s).")
         .tunable().model_param(ParamId::Speed).unit("m/s").range(0.1, 40.0)
         .source("Barcelona metro service speed, 50 km/h (docs/parameters.md, section 1)")
         .get(|s| s.config.parameters.speed)
@@ -359,9 +359,9 @@ fn declare(t: &mut Rows<WheelRailSlave>) {
         .parameter().model_param(ParamId::SolverMethod).range(1, 2).source("seed: RK4")
         .get(|s| match s.config.solver.kind { IntegratorKind::Rk4 => 1, IntegratorKind::Dopri5 => 2 })
         .set(|s, v| s.set_fixed(|c| c.solver.kind = if v == 2 { IntegratorKind::Dopri5 } else { IntegratorKind::Rk4 }));
-    t.real(81, "solver.rk4_step", "RK4 internal step; the last step before a communication point is shortened to land on it. RK4 stability constraint: the step must satisfy RK4's stability limit for the model linearised at the initial state (it shrinks at low speed, with a stiff track or light masses); a step beyond it is refused at initialization with the largest stable step in the message.")
+    t.real(81, "solver.rk4_step", "RK4 internal step: each communication step is split into equal steps of at most this. Default 1e-5 s, stable over every declared range; with solver.locate_events, 1.25e-4 s keeps the peak normal force of the default passage and of a 0.3 mm flat at 80 km/h within 0.1 % of a converged reference at ~600x real time (docs/performance.md, section \"Steps that end on the kinks\"). RK4 stability constraint: the step must satisfy RK4's stability limit for the model linearised at the initial state (it shrinks at low speed, with a stiff track or light masses); a step beyond it is refused at initialization with the largest stable step in the message.")
         .parameter().model_param(ParamId::Rk4Step).unit("s").range(1e-9, 5e-4)
-        .source("seed: RK4; step our choice (docs/model.md, section 6)")
+        .source("seed: RK4; step our choice (docs/model.md, section 6; docs/performance.md)")
         .access(config!(solver.rk4_step));
     t.real(82, "solver.relative_tolerance", "DOPRI5 relative tolerance.")
         .parameter().model_param(ParamId::RelativeTolerance).range(1e-13, 1e-1).source("default 1e-6")
