@@ -37,6 +37,7 @@ OUTPUTS_BALL = ["h", "v"]
 SETTINGS = [
     ("default (RK4, h = 1e-5 s)", {}),
     ("RK4, h = 1e-4 s", {"solver.rk4_step": 1e-4}),
+    ("RK4, h = 1.25e-4 s (0.1 % on the peaks)", {"solver.rk4_step": 1.25e-4}),
     ("DOPRI5, rtol = 1e-4", {"solver.method": 2, "solver.relative_tolerance": 1e-4}),
     ("DOPRI5, rtol = 1e-3", {"solver.method": 2, "solver.relative_tolerance": 1e-3}),
 ]
