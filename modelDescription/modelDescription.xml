@@ -238,7 +238,7 @@
       <Real unit="s" min="1e-8" max="1" start="0.001"/>
     </ScalarVariable>
     <!-- index 41 -->
-    <ScalarVariable name="solver.max_steps" valueReference="85" description="Cap on internal integrator steps per fmi2DoStep (RK4: refused before any work if more are needed; DOPRI5: attempts, the step stops at the last accepted point). Beyond it fmi2DoStep returns fmi2Discard, so that a tiny adaptive step or a huge communication step cannot hang the host. Default 10^6: a 10 s step at the default RK4 step, ~1 s of CPU." causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="solver.max_steps" valueReference="85" description="Cap on internal integrator steps per fmi2DoStep (RK4: refused before any work if more equal steps are needed, or more trajectory corners lie inside; each corner adds one step, each located contact change at most nine, at most 64 changes per step; DOPRI5: attempts, the step stops at the last accepted point). Beyond it fmi2DoStep returns fmi2Discard, so that a tiny adaptive step or a huge communication step cannot hang the host. Default 10^6: a 10 s step at the default RK4 step, ~1 s of CPU." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="2147483647" start="1000000"/>
     </ScalarVariable>
     <!-- index 42 -->

@@ -372,7 +372,7 @@ fn declare(t: &mut Rows<WheelRailSlave>) {
     t.real(84, "solver.max_step", "DOPRI5 largest internal step.")
         .parameter().model_param(ParamId::MaxStep).unit("s").range(1e-8, 1.0).source("default 1e-3 s")
         .access(config!(solver.max_step));
-    t.integer(85, "solver.max_steps", "Cap on internal integrator steps per fmi2DoStep (RK4: refused before any work if more are needed; DOPRI5: attempts, the step stops at the last accepted point). Beyond it fmi2DoStep returns fmi2Discard, so that a tiny adaptive step or a huge communication step cannot hang the host. Default 10^6: a 10 s step at the default RK4 step, ~1 s of CPU.")
+    t.integer(85, "solver.max_steps", "Cap on internal integrator steps per fmi2DoStep (RK4: refused before any work if more equal steps are needed, or more trajectory corners lie inside; each corner adds one step, each located contact change at most nine, at most 64 changes per step; DOPRI5: attempts, the step stops at the last accepted point). Beyond it fmi2DoStep returns fmi2Discard, so that a tiny adaptive step or a huge communication step cannot hang the host. Default 10^6: a 10 s step at the default RK4 step, ~1 s of CPU.")
         .parameter().model_param(ParamId::MaxSteps).range(1, i32::MAX).source("our choice (docs/parameters.md, section 1)")
         .get(|s| s.config.solver.max_steps.min(i32::MAX as u64) as i32)
         .set(|s, v| s.set_fixed(|c| c.solver.max_steps = v.max(1) as u64));
