@@ -540,11 +540,7 @@ fn rk4_segment(
         let mut delta = model.penetrations(t0, state);
         for i in 0..n {
             let t_i = *time;
-            let t_next = if i + 1 == n {
-                end
-            } else {
-                (t0 + (i + 1) as f64 * h).min(end)
-            };
+            let t_next = crate::solver::rk4::step_end(t0, h, i, n, end);
             let x_next = rk4.step(model, t_i, state, t_next);
             if !crate::solver::all_finite(&x_next) {
                 return Err(SolverError::NonFiniteState {

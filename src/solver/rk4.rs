@@ -61,6 +61,18 @@ fn step_to<S: OdeSystem<N>, const N: usize>(
     x + (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0)
 }
 
+/// The end of step `i` of `n` equal steps of `h` from `t0` to `t_end`: `t0 + (i+1) h` by
+/// multiplication (no accumulated rounding), never past `t_end`, and `t_end` itself for the
+/// last step.
+#[inline]
+pub(crate) fn step_end(t0: f64, h: f64, i: u64, n: u64, t_end: f64) -> f64 {
+    if i + 1 == n {
+        t_end
+    } else {
+        (t0 + (i + 1) as f64 * h).min(t_end)
+    }
+}
+
 /// Fixed-step classical Runge-Kutta integrator.
 ///
 /// `Clone + Debug + PartialEq`, and its fields are plain numbers, so that a simulation state
@@ -168,12 +180,7 @@ impl Rk4 {
         let h = span / n as f64;
         for i in 0..n {
             let t_i = *t;
-            // t_{i+1} = t0 + (i+1) h, by multiplication; the last one is t_end exactly.
-            let t_next = if i + 1 == n {
-                t_end
-            } else {
-                (t0 + (i + 1) as f64 * h).min(t_end)
-            };
+            let t_next = step_end(t0, h, i, n, t_end);
             let x_next = step_to(system, t_i, x, t_next - t_i, t_next);
             self.rhs_evaluations += 4;
             if !all_finite(&x_next) {
