@@ -528,7 +528,7 @@ fn rk4_segment(
 ) -> Result<(), SolverError> {
     'segment: loop {
         let t0 = *time;
-        if !(end > t0) {
+        if end <= t0 {
             return Ok(());
         }
         if !crate::solver::all_finite(state) {
@@ -586,7 +586,7 @@ fn locate_contact_change(
     for k in 0..2 {
         if (d0[k] > 0.0) != (d1[k] > 0.0) {
             let tau = h * d0[k] / (d0[k] - d1[k]);
-            if first.is_none_or(|(_, f)| tau < f) {
+            if first.map_or(true, |(_, f)| tau < f) {
                 first = Some((k, tau));
             }
         }

@@ -2074,7 +2074,7 @@ fn wheelrail_announces_the_trajectory_corners_as_time_events() {
         assert_eq!(unsafe { (api.enter_event_mode)(me.c) }, fmi2OK);
         let (changed, n) = me.event_iteration();
         assert!(!changed);
-        assert!(n.is_none_or(|n| n > t), "{n:?} after {t}");
+        assert!(n.map_or(true, |n| n > t), "{n:?} after {t}");
         next = n;
         assert_eq!(unsafe { (api.enter_continuous_time_mode)(me.c) }, fmi2OK);
     }

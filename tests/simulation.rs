@@ -12,9 +12,11 @@ use wheelrail::solver::SolverError;
 /// that the wheel keeps contact (a contact loss and landing, `N ~ delta^1.5` switching on,
 /// is a kink no step placement known in advance can meet).
 fn new_flat() -> Parameters {
-    let mut p = Parameters::default();
-    p.speed = 80.0 / 3.6;
-    p.irregularity_input = IrregularityInput::Trajectory;
+    let mut p = Parameters {
+        speed: 80.0 / 3.6,
+        irregularity_input: IrregularityInput::Trajectory,
+        ..Parameters::default()
+    };
     p.left.irregularity.flat_depth = 0.05e-3;
     p.left.irregularity.flat_shape = FlatShape::Chord;
     // A coarser trajectory grid keeps the debug-build test quick.
