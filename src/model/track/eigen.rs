@@ -14,6 +14,20 @@ use nalgebra::{Complex, DMatrix, DVector};
 /// Complex double.
 pub type C64 = Complex<f64>;
 
+/// The product `a b` of complex matrices as four real products: nalgebra multiplies real
+/// matrices with its blocked, vectorised kernel (matrixmultiply), complex ones entry by
+/// entry, about three times slower at the track's sizes. The same sums, rounded in another
+/// order.
+pub fn product(a: &DMatrix<C64>, b: &DMatrix<C64>) -> DMatrix<C64> {
+    let (ar, ai) = (a.map(|z| z.re), a.map(|z| z.im));
+    let (br, bi) = (b.map(|z| z.re), b.map(|z| z.im));
+    let mut re = &ar * &br;
+    re.gemm(-1.0, &ai, &bi, 1.0);
+    let mut im = &ar * &bi;
+    im.gemm(1.0, &ai, &br, 1.0);
+    re.zip_map(&im, C64::new)
+}
+
 /// The QR iteration did not converge, or the input was not finite.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum EigenError {
@@ -31,23 +45,42 @@ struct Givens {
     s: C64,
 }
 
+/// `|z|` as `sqrt(re^2 + im^2)` (no libm call) where that neither overflows nor underflows,
+/// else `hypot`.
+#[inline]
+fn modulus(z: C64) -> f64 {
+    let s = z.norm_sqr();
+    if s.is_finite() && s >= f64::MIN_POSITIVE {
+        s.sqrt()
+    } else {
+        z.norm()
+    }
+}
+
+/// `|re| + |im|`: the cheap modulus LAPACK's deflation tests use (`CABS1` in `zlahqr`),
+/// within a factor `sqrt 2` of `|z|`.
+#[inline]
+fn cabs1(z: C64) -> f64 {
+    z.re.abs() + z.im.abs()
+}
+
 impl Givens {
     fn new(a: C64, b: C64) -> Self {
-        let nb = b.norm();
+        let nb = modulus(b);
         if nb == 0.0 {
             return Self {
                 c: 1.0,
                 s: C64::new(0.0, 0.0),
             };
         }
-        let na = a.norm();
+        let na = modulus(a);
         if na == 0.0 {
             return Self {
                 c: 0.0,
                 s: b.conj() / nb,
             };
         }
-        let nu = na.hypot(nb);
+        let nu = modulus(C64::new(na, nb));
         Self {
             c: na / nu,
             s: (a / na) * b.conj() / nu,
@@ -108,7 +141,7 @@ pub fn schur(a: &DMatrix<C64>) -> Result<(DMatrix<C64>, DMatrix<C64>), EigenErro
     }
     let norm = t
         .iter()
-        .map(|x| x.norm())
+        .map(|x| modulus(*x))
         .fold(0.0, f64::max)
         .max(f64::MIN_POSITIVE);
     let eps = f64::EPSILON;
@@ -120,8 +153,8 @@ pub fn schur(a: &DMatrix<C64>) -> Result<(DMatrix<C64>, DMatrix<C64>), EigenErro
         // Deflate: find the start of the unreduced block ending at `hi`.
         let mut lo = hi;
         while lo > 0 {
-            let sub = t[(lo, lo - 1)].norm();
-            let scale = t[(lo, lo)].norm() + t[(lo - 1, lo - 1)].norm();
+            let sub = cabs1(t[(lo, lo - 1)]);
+            let scale = cabs1(t[(lo, lo)]) + cabs1(t[(lo - 1, lo - 1)]);
             if sub <= eps * scale || sub <= eps * eps * norm {
                 t[(lo, lo - 1)] = C64::new(0.0, 0.0);
                 break;
@@ -180,30 +213,31 @@ pub fn eigen(a: &DMatrix<C64>) -> Result<(DVector<C64>, DMatrix<C64>), EigenErro
     let (z, t) = schur(a)?;
     let norm = t
         .iter()
-        .map(|x| x.norm())
+        .map(|x| modulus(*x))
         .fold(0.0, f64::max)
         .max(f64::MIN_POSITIVE);
     let small = f64::EPSILON * norm;
     let values = DVector::from_fn(n, |i, _| t[(i, i)]);
-    let mut vectors = DMatrix::zeros(n, n);
-    let mut x = DVector::<C64>::zeros(n);
+    // The eigenvectors of `t` (column k: 1 at k, zero below), then mapped by `z` at once.
+    let mut x = DMatrix::<C64>::zeros(n, n);
     for k in 0..n {
-        x.fill(C64::new(0.0, 0.0));
-        x[k] = C64::new(1.0, 0.0);
+        x[(k, k)] = C64::new(1.0, 0.0);
         for i in (0..k).rev() {
             let mut sum = C64::new(0.0, 0.0);
             for j in i + 1..=k {
-                sum += t[(i, j)] * x[j];
+                sum += t[(i, j)] * x[(j, k)];
             }
             let mut pivot = t[(i, i)] - t[(k, k)];
-            if pivot.norm() < small {
+            if modulus(pivot) < small {
                 pivot = C64::new(small, 0.0);
             }
-            x[i] = -sum / pivot;
+            x[(i, k)] = -sum / pivot;
         }
-        let v = &z * &x;
+    }
+    let mut vectors = product(&z, &x);
+    for mut v in vectors.column_iter_mut() {
         let nv = v.norm();
-        vectors.set_column(k, &(v / C64::new(nv, 0.0)));
+        v /= C64::new(nv, 0.0);
     }
     Ok((values, vectors))
 }

@@ -48,7 +48,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::eigen::{eigen, C64};
+use super::eigen::{eigen, product, C64};
 use super::supports::{Bay, Point};
 
 /// The modes of one wave.
@@ -79,7 +79,180 @@ fn hermitian_part(m: &DMatrix<C64>) -> DMatrix<C64> {
 /// move; their static flexibility stays in `flexibility` (exact `K^-1`), so the static
 /// correction still makes static deflections exact. docs/track.md, section 3.3 checks the
 /// result against the direct solution.
+///
+/// The dense products go through [`product`] (real kernels), and the damping enters the
+/// reduced basis only through the dofs it acts on (`C` is zero elsewhere: the pads and the
+/// ballast): `Phi^H L^-1 C L^-H Phi = T_D^H C_DD T_D`, `T = L^-H Phi` restricted to those
+/// rows; the input matrix `W Phi^H L^-1 = W T^H`. `tests` hold the result equal to the
+/// direct products (`decompose_reference`).
 pub(crate) fn decompose(
+    m: &DMatrix<C64>,
+    c: &DMatrix<C64>,
+    k: &DMatrix<C64>,
+    basis_cutoff: f64,
+) -> Result<Decomposition, String> {
+    let n = m.nrows();
+    let l = nalgebra::linalg::Cholesky::new(hermitian_part(m))
+        .ok_or("mass matrix not positive definite")?
+        .l();
+    let linv = l
+        .solve_lower_triangular(&DMatrix::identity(n, n))
+        .ok_or("mass matrix singular")?;
+    let linv_h = linv.adjoint();
+    let kt_full = hermitian_part(&product(&product(&linv, k), &linv_h));
+    let eig = nalgebra::linalg::SymmetricEigen::try_new(kt_full.clone(), f64::EPSILON, 100_000)
+        .ok_or("undamped eigenproblem did not converge")?;
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
+    let omega2: Vec<f64> = order.iter().map(|&i| eig.eigenvalues[i]).collect();
+    if omega2.iter().any(|w| !(*w > 0.0 && w.is_finite())) {
+        return Err("stiffness matrix not positive definite (a support is missing)".into());
+    }
+    let undamped: Vec<f64> = omega2.iter().map(|w| w.sqrt()).collect();
+    let phi_all = DMatrix::from_fn(n, n, |i, j| eig.eigenvectors[(i, order[j])]);
+    let t_all = product(&linv_h, &phi_all);
+    // K^-1 = sum_r t_r t_r^H / omega_r^2.
+    let t_scaled = DMatrix::from_fn(n, n, |i, r| t_all[(i, r)] / omega2[r]);
+    let flexibility = product(&t_scaled, &t_all.adjoint());
+    let basis = reduced_basis(
+        &phi_all,
+        &omega2,
+        &undamped,
+        &linv,
+        c,
+        &kt_full,
+        basis_cutoff,
+    )?;
+    let (phi, omega) = basis;
+    let r = omega.len();
+    let t = product(&linv_h, &phi);
+    // The dofs the damping acts on.
+    let damped: Vec<usize> = (0..n)
+        .filter(|&j| {
+            (0..n).any(|i| c[(i, j)] != C64::new(0.0, 0.0) || c[(j, i)] != C64::new(0.0, 0.0))
+        })
+        .collect();
+    let t_d = t.select_rows(&damped);
+    let c_d = hermitian_part(&c.select_rows(&damped).select_columns(&damped));
+    let chat = t_d.adjoint() * &c_d * &t_d;
+    let (values, v) = state_modes(&omega, &chat)?;
+    let w = v
+        .clone()
+        .try_inverse()
+        .ok_or("eigenvectors are linearly dependent (defective state matrix)")?;
+    let identity_error = (product(&v, &w) - DMatrix::<C64>::identity(2 * r, 2 * r)).norm();
+    if identity_error.is_nan() || identity_error > 1e-8 {
+        return Err(format!(
+            "eigenvector basis is ill-conditioned: |V V^-1 - I| = {identity_error:e}"
+        ));
+    }
+    let t_over_omega = DMatrix::from_fn(n, r, |i, j| t[(i, j)] / omega[j]);
+    let vq = product(&t_over_omega, &v.rows(0, r).into_owned());
+    let b = product(&w.columns(r, r).into_owned(), &t.adjoint());
+    Ok(Decomposition {
+        lambda: values.iter().copied().collect(),
+        vq,
+        b,
+        flexibility,
+        undamped,
+    })
+}
+
+/// The reduced basis of [`decompose`] (in the mass-normalised coordinates of `kt_full`, its
+/// undamped modes `phi_all` with `omega2`, ascending): the undamped modes up to the basis
+/// cutoff (at least one), plus the dropped modes' static response to a force at each damped
+/// dof (the pads' and the ballast's dampers push there): with it, the kept modes feel the
+/// dampers' coupling through the dropped modes quasi-statically (modal truncation
+/// augmentation). Returns the basis' columns and their frequencies, rad/s.
+fn reduced_basis(
+    phi_all: &DMatrix<C64>,
+    omega2: &[f64],
+    undamped: &[f64],
+    linv: &DMatrix<C64>,
+    c: &DMatrix<C64>,
+    kt_full: &DMatrix<C64>,
+    basis_cutoff: f64,
+) -> Result<(DMatrix<C64>, Vec<f64>), String> {
+    let n = phi_all.nrows();
+    let kept_undamped = undamped
+        .iter()
+        .filter(|&&w| w <= basis_cutoff)
+        .count()
+        .max(1);
+    let mut basis: Vec<DVector<C64>> = (0..kept_undamped)
+        .map(|j| phi_all.column(j).into_owned())
+        .collect();
+    let mut omega: Vec<f64> = undamped[..kept_undamped].to_vec();
+    if kept_undamped < n {
+        let mut extra: Vec<DVector<C64>> = Vec::new();
+        for dof in (0..n).filter(|&j| c[(j, j)].norm() > 0.0) {
+            let force = linv.column(dof);
+            let mut x = DVector::<C64>::zeros(n);
+            for (k, w2) in omega2.iter().enumerate().skip(kept_undamped) {
+                let col = phi_all.column(k);
+                x += col * (col.dotc(&force) / *w2);
+            }
+            for e in &extra {
+                let proj = e.dotc(&x);
+                x -= e * proj;
+            }
+            let norm = x.norm();
+            let scale = (kept_undamped..n)
+                .map(|k| phi_all.column(k).dotc(&force).norm() / omega2[k])
+                .fold(0.0, f64::max);
+            if norm > 1e-8 * scale {
+                extra.push(x / C64::new(norm, 0.0));
+            }
+        }
+        if !extra.is_empty() {
+            let xm = DMatrix::from_columns(&extra);
+            let ka = hermitian_part(&(xm.adjoint() * kt_full * &xm));
+            let sub = nalgebra::linalg::SymmetricEigen::try_new(ka, f64::EPSILON, 100_000)
+                .ok_or("attachment eigenproblem did not converge")?;
+            let rotated = &xm * &sub.eigenvectors;
+            for j in 0..extra.len() {
+                let w2 = sub.eigenvalues[j];
+                if w2.is_nan() || w2 <= 0.0 {
+                    return Err("attachment vector without stiffness".into());
+                }
+                basis.push(rotated.column(j).into_owned());
+                omega.push(w2.sqrt());
+            }
+        }
+    }
+    Ok((DMatrix::from_columns(&basis), omega))
+}
+
+/// The eigenvalues and eigenvectors of the first-order state matrix
+/// `A = [[0, Omega], [-Omega, -chat]]` of [`decompose`], each pair checked by its residual.
+fn state_modes(omega: &[f64], chat: &DMatrix<C64>) -> Result<(DVector<C64>, DMatrix<C64>), String> {
+    let r = omega.len();
+    let mut a = DMatrix::<C64>::zeros(2 * r, 2 * r);
+    for i in 0..r {
+        a[(i, r + i)] = C64::new(omega[i], 0.0);
+        a[(r + i, i)] = C64::new(-omega[i], 0.0);
+        for j in 0..r {
+            a[(r + i, r + j)] = -chat[(i, j)];
+        }
+    }
+    let (values, v) = eigen(&a).map_err(|e| e.to_string())?;
+    let a_norm = a.iter().map(|x| x.norm()).fold(0.0, f64::max);
+    let av = product(&a, &v);
+    for p in 0..2 * r {
+        let residual = (av.column(p) - v.column(p) * values[p]).norm();
+        if residual.is_nan() || residual > 1e-10 * a_norm {
+            return Err(format!(
+                "eigenpair {p} has residual {residual:e} (|A| = {a_norm:e})"
+            ));
+        }
+    }
+    Ok((values, v))
+}
+
+/// [`decompose`] as it was written first, every product nalgebra's complex one and the
+/// damping through all dofs: the reference the tests hold it to.
+#[cfg(test)]
+fn decompose_reference(
     m: &DMatrix<C64>,
     c: &DMatrix<C64>,
     k: &DMatrix<C64>,
@@ -1131,6 +1304,101 @@ impl RailModes {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::track::beam::Section;
+    use crate::model::track::supports::Support;
+
+    fn relative(a: &DMatrix<C64>, b: &DMatrix<C64>) -> f64 {
+        (a - b).norm() / b.norm()
+    }
+
+    /// [`decompose`] equals the direct products of [`decompose_reference`] on the default
+    /// track's bays (both parts, waves from 0 to N/2 of 32, default and other cutoffs): the
+    /// undamped frequencies, the eigenvalues, each mode's residue `vq_p b_p` (free of the
+    /// eigenvector's scaling) and the flexibility to 1e-10 relative.
+    #[test]
+    fn decomposition_equals_the_reference() {
+        let section = Section {
+            bending_stiffness: 6.4155e6,
+            shear_stiffness: 2.4393e8,
+            mass_per_length: 60.37,
+            rotary_inertia_per_length: 0.2398,
+        };
+        let ratio: f64 = 0.5 / 0.76;
+        let supports = [
+            Support {
+                pad_stiffness: 6.5e7,
+                pad_damping: 7.5e4,
+                sleeper_mass: Some(125.5),
+                ballast_stiffness: 1.3775e8,
+                ballast_damping: 5.88e4,
+            },
+            Support {
+                pad_stiffness: 6.5e7,
+                pad_damping: 7.5e4,
+                sleeper_mass: Some(141.0 / (2.0 * 0.76 * 0.76)),
+                ballast_stiffness: 1.3775e8 * ratio * ratio,
+                ballast_damping: 5.88e4 * ratio * ratio,
+            },
+        ];
+        let mut compared = 0;
+        let (mut worst, mut worst_kept) = (0.0f64, 0.0f64);
+        for support in supports {
+            let bay = Bay::beam(&section, 0.6, 12, support);
+            for m in [0usize, 1, 5, 11, 16] {
+                let mu = std::f64::consts::TAU * m as f64 / 32.0;
+                let (mass, damping, stiffness) = bay.matrices(mu);
+                for cutoff in [2.0e3, 5.0e3, 1.2e4] {
+                    let basis = BASIS_FACTOR * std::f64::consts::TAU * cutoff;
+                    let fast = decompose(&mass, &damping, &stiffness, basis).unwrap();
+                    let reference =
+                        decompose_reference(&mass, &damping, &stiffness, basis).unwrap();
+                    let case = format!("m = {m}, cutoff {cutoff} Hz");
+                    let top = reference.undamped.last().unwrap();
+                    for (a, b) in fast.undamped.iter().zip(&reference.undamped) {
+                        assert!((a - b).abs() <= 1e-10 * top, "{case}: {a} vs {b}");
+                    }
+                    assert!(
+                        relative(&fast.flexibility, &reference.flexibility) <= 1e-10,
+                        "{case}: flexibility"
+                    );
+                    assert_eq!(fast.lambda.len(), reference.lambda.len(), "{case}");
+                    let scale = reference
+                        .lambda
+                        .iter()
+                        .map(|l| l.norm())
+                        .fold(0.0, f64::max);
+                    let residue = |d: &Decomposition, p: usize| d.vq.column(p) * d.b.row(p);
+                    for (p, l) in fast.lambda.iter().enumerate() {
+                        // The same mode of the reference: the nearest eigenvalue.
+                        let (q, distance) = reference
+                            .lambda
+                            .iter()
+                            .map(|r| (r - l).norm())
+                            .enumerate()
+                            .fold((0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
+                        assert!(
+                            distance <= 1e-10 * scale,
+                            "{case}: lambda {l} ({distance:e})"
+                        );
+                        let (a, b) = (residue(&fast, p), residue(&reference, q));
+                        let error = relative(&a, &b);
+                        if l.norm() <= std::f64::consts::TAU * cutoff {
+                            worst_kept = worst_kept.max(error);
+                        }
+                        worst = worst.max(error);
+                        compared += 1;
+                    }
+                }
+            }
+        }
+        assert!(compared > 100, "{compared} modes compared");
+        eprintln!("residues: worst {worst:e}, of the kept modes {worst_kept:e}");
+        assert!(
+            worst_kept <= 1e-10,
+            "kept modes' residues differ by {worst_kept:e}"
+        );
+        assert!(worst <= 1e-8, "residues differ by {worst:e}");
+    }
 
     /// The first-order-hold weights reproduce the exact integral of a linear input, in the
     /// series and in the closed-form branch.
