@@ -500,8 +500,10 @@ pub(crate) struct RailModes {
     static_correction: bool,
     /// `e^{2 pi i k / N}`, k = 0..N.
     phases: Vec<C64>,
-    /// Per kept mode: eigenvalue and wave index m.
+    /// Per kept mode: eigenvalue (also as two arrays, for the stepping's loops) and wave
+    /// index m.
     lambda: Vec<C64>,
+    lambda_split: Split,
     wave_index: Vec<i64>,
     /// Output shapes `c` and input shapes `b` on the coupling dofs,
     /// `[(element * 4 + a) * modes + p]`.
@@ -555,6 +557,10 @@ pub(crate) struct ProbeTable {
     shifts: usize,
     /// Output shapes of the probe in its own bay (shift 0), per mode.
     out: Split,
+    /// The output shapes with each shift's phase `e^{i mu_p shift}` folded in, for the
+    /// shifts below [`FOLDED_SHIFTS`] (the nearest sleeper's: [`RailModes::read_tables`]
+    /// reads them as plain arrays).
+    folded: Vec<Split>,
     /// Per `shift * elements + element`: the exact static flexibility against
     /// [`Point::weights`], the kept modes' static flexibility and the instant term against
     /// [`Point::coupling`].
@@ -562,6 +568,11 @@ pub(crate) struct ProbeTable {
     modal_static: Vec<[f64; 4]>,
     instant: Vec<[f64; 4]>,
 }
+
+/// Shifts of a [`ProbeTable`] whose output shapes are kept with their phase folded in: the
+/// nearest sleeper is the one at the start or the end of the wheels' bay, read after every
+/// step. (Every shift would cost the ring's length times the modes per table.)
+const FOLDED_SHIFTS: usize = 2;
 
 /// `sum_q term(q)`, `q < n`, in four partial sums (term q into sum q mod 4), each in the
 /// order of `q`: independent lanes the compiler may keep in vector registers.
@@ -684,6 +695,10 @@ impl RailModes {
                 }
             }
         }
+        let mut lambda_split = Split::zeros(modes);
+        for (q, l) in lambda.iter().enumerate() {
+            lambda_split.set(q, *l);
+        }
         let mut this = Self {
             bay,
             ring,
@@ -691,6 +706,7 @@ impl RailModes {
             static_correction,
             phases,
             lambda,
+            lambda_split,
             wave_index,
             out_shape,
             in_shape,
@@ -764,9 +780,19 @@ impl RailModes {
                 })
             })
             .collect();
+        let folded = (0..shifts.min(FOLDED_SHIFTS))
+            .map(|shift| {
+                let mut shapes = Split::zeros(modes);
+                for q in 0..modes {
+                    shapes.set(q, self.output(shift as i64, probe, q));
+                }
+                shapes
+            })
+            .collect();
         let mut t = ProbeTable {
             shifts,
             out,
+            folded,
             exact: vec![[0.0; 4]; shifts * elements],
             modal_static: vec![[0.0; 4]; shifts * elements],
             instant: vec![[0.0; 4]; shifts * elements],
@@ -806,17 +832,25 @@ impl RailModes {
         }
         let (er, ei) = (&self.eta.re, &self.eta.im);
         let mut sums = [(0.0, 0.0); K];
-        for wave in &self.waves {
-            let phase = self.phase(wave.m as i64 * shift as i64);
-            for q in wave.first..wave.first + wave.kept.len() {
-                let l = self.lambda[q];
-                for (t, (d, v)) in tables.iter().zip(sums.iter_mut()) {
-                    let c = t.out.get(q) * phase;
-                    let (yr, yi) = (c.re * er[q] - c.im * ei[q], c.re * ei[q] + c.im * er[q]);
-                    *d += yr;
-                    *v += yr * l.re - yi * l.im;
-                }
+        if tables.iter().all(|t| shift < t.folded.len()) {
+            // The phases folded in: `c eta` and `c lambda eta` over plain arrays, in four
+            // lanes (the compiler vectorises them).
+            let n = self.mode_count();
+            let (er, ei) = (&er[..n], &ei[..n]);
+            let (lr, li) = (&self.lambda_split.re[..n], &self.lambda_split.im[..n]);
+            let total = |a: [f64; 4]| (a[0] + a[1]) + (a[2] + a[3]);
+            for (t, sum) in tables.iter().zip(sums.iter_mut()) {
+                let shapes = &t.folded[shift];
+                let (cr, ci) = (&shapes.re[..n], &shapes.im[..n]);
+                let d = lane_sums(n, |q| cr[q] * er[q] - ci[q] * ei[q]);
+                let v = lane_sums(n, |q| {
+                    let (yr, yi) = (cr[q] * er[q] - ci[q] * ei[q], cr[q] * ei[q] + ci[q] * er[q]);
+                    yr * lr[q] - yi * li[q]
+                });
+                *sum = (total(d), total(v));
             }
+        } else {
+            self.read_tables_phased(&tables, shift, &mut sums);
         }
         let row = shift * self.bay.elements() + at.element;
         Some(std::array::from_fn(|k| {
@@ -831,6 +865,29 @@ impl RailModes {
             };
             self.corrected(sums[k], residual)
         }))
+    }
+
+    /// The modal sums of [`Self::read_tables`] for a shift without folded shapes: the phase
+    /// per wave applied to each mode's output shape.
+    fn read_tables_phased<const K: usize>(
+        &self,
+        tables: &[&ProbeTable; K],
+        shift: usize,
+        sums: &mut [(f64, f64); K],
+    ) {
+        let (er, ei) = (&self.eta.re, &self.eta.im);
+        for wave in &self.waves {
+            let phase = self.phase(wave.m as i64 * shift as i64);
+            for q in wave.first..wave.first + wave.kept.len() {
+                let l = self.lambda[q];
+                for (t, (d, v)) in tables.iter().zip(sums.iter_mut()) {
+                    let c = t.out.get(q) * phase;
+                    let (yr, yi) = (c.re * er[q] - c.im * ei[q], c.re * ei[q] + c.im * er[q]);
+                    *d += yr;
+                    *v += yr * l.re - yi * l.im;
+                }
+            }
+        }
     }
 
     /// Number of kept (complex) modes.
@@ -990,7 +1047,7 @@ impl RailModes {
         let (xr, xi) = (&mut self.eta.re[..n], &mut self.eta.im[..n]);
         let (gr, gi) = (&mut self.g_prev.re[..n], &mut self.g_prev.im[..n]);
         let (cr, ci) = (&self.pending_shape.re[..n], &self.pending_shape.im[..n]);
-        let lambda = &self.lambda[..n];
+        let (lr, li) = (&self.lambda_split.re[..n], &self.lambda_split.im[..n]);
         for q in 0..n {
             let br = w[0] * i0r[q] + w[1] * i1r[q] + w[2] * i2r[q] + w[3] * i3r[q];
             let bi = w[0] * i0i[q] + w[1] * i1i[q] + w[2] * i2i[q] + w[3] * i3i[q];
@@ -1006,7 +1063,7 @@ impl RailModes {
         let d = lane_sums(n, |q| y(q).0);
         let v = lane_sums(n, |q| {
             let (re, im) = y(q);
-            re * lambda[q].re - im * lambda[q].im
+            re * lr[q] - im * li[q]
         });
         let total = |a: [f64; 4]| (a[0] + a[1]) + (a[2] + a[3]);
         self.under = Some((point, total(d), total(v)));

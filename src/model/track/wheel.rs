@@ -142,33 +142,36 @@ impl MinimalWheel {
 /// Largest number of sweeps of the contact solve (it converges in a few).
 const CONTACT_SWEEPS: usize = 200;
 
-/// Solves `delta + a K delta^(3/2) = r` for `delta` in `(0, r]` (r > 0) by Newton from a
-/// point where the left side is not below `r` (the function is convex and increasing, so
-/// Newton then decreases monotonically to the root). `guess` is used when valid.
-fn hertz_root(k: f64, a: f64, r: f64, guess: f64) -> f64 {
-    let f = |d: f64| d + a * k * d * d.sqrt() - r;
-    let mut d = if guess > 0.0 && guess < r && f(guess) >= 0.0 {
+/// Solves `delta + a K delta^(3/2) = r` for `delta` in `(0, r]` (r > 0), as `s = sqrt(delta)`
+/// the root of `f(s) = s^2 + a K s^3 - r`, by Newton from `guess` (a previous `s`) if it
+/// is positive, else from `sqrt(r)`: `f` is convex and increasing in `s > 0`, so a step
+/// from the left of the root lands on its right, and from there Newton decreases
+/// monotonically to it (in `s` an iteration needs no square root). Returns `(delta, s)`.
+fn hertz_root(k: f64, a: f64, r: f64, guess: f64) -> (f64, f64) {
+    let ak = a * k;
+    let f = |s: f64| s * s * (1.0 + ak * s) - r;
+    let mut s = if guess > 0.0 && guess.is_finite() {
         guess
     } else {
-        r
+        r.sqrt()
     };
     for _ in 0..100 {
-        let root = d.sqrt();
-        let value = d + a * k * d * root - r;
-        let slope = 1.0 + 1.5 * a * k * root;
-        let next = d - value / slope;
+        let value = f(s);
+        let slope = s * (2.0 + 3.0 * ak * s);
+        let next = s - value / slope;
         if next.is_nan() || next <= 0.0 {
             // Cannot happen from the right of the root; stay positive regardless.
-            d *= 0.5;
+            s *= 0.5;
             continue;
         }
-        let done = (d - next).abs() <= 1e-15 * r + 1e-14 * next;
-        d = next;
+        // The change of delta = s^2 is (s - next)(s + next).
+        let done = (s - next).abs() * (s + next) <= 1e-15 * r + 1e-14 * next * next;
+        s = next;
         if done {
             break;
         }
     }
-    d
+    (s * s, s)
 }
 
 /// The loads `N_i = K_i max(0, d_i - sum_j A_ij N_j)^(3/2)` (module documentation).
@@ -180,23 +183,26 @@ pub(crate) fn solve_contact(
 ) -> Result<([f64; 2], [f64; 2]), TrackError> {
     let mut n = guess.map(|g| if g > 0.0 { g } else { 0.0 });
     let mut delta = [0.0; 2];
+    // The square roots of the penetrations, Newton's starting points.
+    let mut root = [0.0; 2];
     for i in 0..2 {
-        delta[i] = (n[i] / k[i]).powf(2.0 / 3.0);
+        root[i] = (n[i] / k[i]).cbrt();
     }
     for _ in 0..CONTACT_SWEEPS {
         let mut change: f64 = 0.0;
         for i in 0..2 {
             let j = 1 - i;
             let r = d[i] - a[i][j] * n[j];
-            let (di, ni) = if r > 0.0 {
-                let di = hertz_root(k[i], a[i][i], r, delta[i]);
-                (di, k[i] * di * di.sqrt())
+            let (di, si, ni) = if r > 0.0 {
+                let (di, si) = hertz_root(k[i], a[i][i], r, root[i]);
+                (di, si, k[i] * di * si)
             } else {
-                (r, 0.0)
+                (r, 0.0, 0.0)
             };
             change = change.max((ni - n[i]).abs());
             n[i] = ni;
             delta[i] = di;
+            root[i] = si;
         }
         let scale = n[0].abs() + n[1].abs() + 1.0;
         if change <= 1e-12 * scale {
@@ -408,8 +414,9 @@ mod tests {
             (9.4e10, 1e-12, 1e-4),
             (1e11, 1e-6, 1e-3),
         ] {
-            for guess in [0.0, 0.5 * r, r, 2.0 * r] {
-                let d = hertz_root(k, a, r, guess);
+            for guess in [0.0, 0.5 * r, r, 2.0 * r].map(f64::sqrt) {
+                let (d, s) = hertz_root(k, a, r, guess);
+                assert_eq!(s * s, d);
                 let residual = d + a * k * d * d.sqrt() - r;
                 assert!(residual.abs() <= 1e-13 * r, "{k} {a} {r}: {residual:e}");
                 assert!(d > 0.0 && d <= r);
