@@ -531,19 +531,25 @@ pub(crate) struct RailModes {
     decay: Split,
     gamma0: Split,
     gamma1: Split,
-    /// Step compliance of the kept modes on the coupling dofs, per element.
+    /// Step compliance of the kept modes on the coupling dofs, per element
+    /// (`Re sum c h phi_2 b`), and the same for the velocity (`Re sum c lambda h phi_2 b`):
+    /// the end force's part of the rail's modal displacement and velocity there.
     dynamic_element: Vec<[[f64; 4]; 4]>,
+    dynamic_velocity_element: Vec<[[f64; 4]; 4]>,
     /// Prepared step: propagated modal state and the point; scratch for the frame turn.
     pending_y: Split,
     pending_g: Split,
     scratch: Split,
     pending_point: Option<Point>,
-    /// The output shapes `c_p` at the prepared step's point (what [`Self::commit`] reads
-    /// the rail there with).
+    /// The output shapes `c_p` at the prepared step's point (scratch of
+    /// [`Self::prepare`]), and there the free response's modal displacement and velocity,
+    /// `Re sum c y` and `Re sum c lambda y`.
     pending_shape: Split,
+    pending_free: (f64, f64),
     /// The modal part of the rail `(displacement, velocity)` at the point of the last
-    /// committed step, summed in the commit's pass over the modes (the fast form of
-    /// [`Self::modal`] there; `None` after a restore or a static set).
+    /// committed step: the prepared free response plus the end force through the step
+    /// compliances (the fast form of [`Self::modal`] there; `None` after a restore or a
+    /// static set).
     under: Option<(Point, f64, f64)>,
 }
 
@@ -574,19 +580,26 @@ pub(crate) struct ProbeTable {
 /// step. (Every shift would cost the ring's length times the modes per table.)
 const FOLDED_SHIFTS: usize = 2;
 
-/// `sum_q term(q)`, `q < n`, in four partial sums (term q into sum q mod 4), each in the
-/// order of `q`: independent lanes the compiler may keep in vector registers.
+/// `M` sums `sum_q term(q)[k]`, `q < n`, in one pass (the terms of a mode share their
+/// loads), each in four partial sums (term q into sum q mod 4) in the order of `q`:
+/// independent lanes the compiler may keep in vector registers.
 #[inline(always)]
-fn lane_sums(n: usize, term: impl Fn(usize) -> f64) -> [f64; 4] {
-    let mut acc = [0.0; 4];
+fn lane_sums_of<const M: usize>(n: usize, term: impl Fn(usize) -> [f64; M]) -> [[f64; 4]; M] {
+    let mut acc = [[0.0; 4]; M];
     let full = n - n % 4;
     for q in (0..full).step_by(4) {
-        for (lane, a) in acc.iter_mut().enumerate() {
-            *a += term(q + lane);
+        for lane in 0..4 {
+            let t = term(q + lane);
+            for k in 0..M {
+                acc[k][lane] += t[k];
+            }
         }
     }
-    for (lane, a) in acc.iter_mut().enumerate().take(n - full) {
-        *a += term(full + lane);
+    for lane in 0..n - full {
+        let t = term(full + lane);
+        for k in 0..M {
+            acc[k][lane] += t[k];
+        }
     }
     acc
 }
@@ -723,11 +736,13 @@ impl RailModes {
             gamma0: Split::zeros(modes),
             gamma1: Split::zeros(modes),
             dynamic_element: vec![[[0.0; 4]; 4]; elements],
+            dynamic_velocity_element: vec![[[0.0; 4]; 4]; elements],
             pending_y: Split::zeros(modes),
             pending_g: Split::zeros(modes),
             scratch: Split::zeros(modes),
             pending_point: None,
             pending_shape: Split::zeros(modes),
+            pending_free: (0.0, 0.0),
             under: None,
         };
         for e in 0..elements {
@@ -842,10 +857,9 @@ impl RailModes {
             for (t, sum) in tables.iter().zip(sums.iter_mut()) {
                 let shapes = &t.folded[shift];
                 let (cr, ci) = (&shapes.re[..n], &shapes.im[..n]);
-                let d = lane_sums(n, |q| cr[q] * er[q] - ci[q] * ei[q]);
-                let v = lane_sums(n, |q| {
+                let [d, v] = lane_sums_of(n, |q| {
                     let (yr, yi) = (cr[q] * er[q] - ci[q] * ei[q], cr[q] * ei[q] + ci[q] * er[q]);
-                    yr * lr[q] - yi * li[q]
+                    [yr, yr * lr[q] - yi * li[q]]
                 });
                 *sum = (total(d), total(v));
             }
@@ -929,18 +943,20 @@ impl RailModes {
         }
         for e in 0..self.bay.elements() {
             let mut d = [[0.0; 4]; 4];
-            for (a, row) in d.iter_mut().enumerate() {
-                for (b, value) in row.iter_mut().enumerate() {
-                    *value = (0..modes)
-                        .map(|q| {
-                            let c = self.out_shape.get((e * 4 + a) * modes + q);
-                            let bq = self.in_shape.get((e * 4 + b) * modes + q);
-                            (c * self.gamma1.get(q) * bq).re
-                        })
-                        .sum();
+            let mut dv = [[0.0; 4]; 4];
+            for a in 0..4 {
+                for b in 0..4 {
+                    for q in 0..modes {
+                        let c = self.out_shape.get((e * 4 + a) * modes + q);
+                        let bq = self.in_shape.get((e * 4 + b) * modes + q);
+                        let cgb = c * self.gamma1.get(q) * bq;
+                        d[a][b] += cgb.re;
+                        dv[a][b] += (cgb * self.lambda[q]).re;
+                    }
                 }
             }
             self.dynamic_element[e] = symmetrised(d);
+            self.dynamic_velocity_element[e] = symmetrised(dv);
         }
     }
 
@@ -1020,10 +1036,18 @@ impl RailModes {
             cr_out[q] = w[0] * o0r[q] + w[1] * o1r[q] + w[2] * o2r[q] + w[3] * o3r[q];
             ci_out[q] = w[0] * o0i[q] + w[1] * o1i[q] + w[2] * o2i[q] + w[3] * o3i[q];
         }
-        // Then `sum c y` in four partial sums (mode q into sum q mod 4).
-        let acc = lane_sums(n, |q| cr_out[q] * yr_out[q] - ci_out[q] * yi_out[q]);
+        // Then `sum c y` and `sum c lambda y` in four partial sums each (mode q into sum
+        // q mod 4).
+        let (lr, li) = (&self.lambda_split.re[..n], &self.lambda_split.im[..n]);
+        let (cr, ci, yr, yi) = (&*cr_out, &*ci_out, &*yr_out, &*yi_out);
+        let [acc, acc_v] = lane_sums_of(n, |q| {
+            let (pr, pi) = (cr[q] * yr[q] - ci[q] * yi[q], cr[q] * yi[q] + ci[q] * yr[q]);
+            [pr, pr * lr[q] - pi * li[q]]
+        });
         std::mem::swap(&mut self.scratch, &mut self.pending_y);
-        let free = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+        let total = |a: [f64; 4]| (a[0] + a[1]) + (a[2] + a[3]);
+        let free = total(acc);
+        self.pending_free = (free, total(acc_v));
         self.pending_point = Some(*point);
         let compliance =
             self.residual_at(point) + quadratic(&self.dynamic_element[point.element], &w);
@@ -1046,8 +1070,6 @@ impl RailModes {
         let (yr, yi) = (&self.pending_y.re[..n], &self.pending_y.im[..n]);
         let (xr, xi) = (&mut self.eta.re[..n], &mut self.eta.im[..n]);
         let (gr, gi) = (&mut self.g_prev.re[..n], &mut self.g_prev.im[..n]);
-        let (cr, ci) = (&self.pending_shape.re[..n], &self.pending_shape.im[..n]);
-        let (lr, li) = (&self.lambda_split.re[..n], &self.lambda_split.im[..n]);
         for q in 0..n {
             let br = w[0] * i0r[q] + w[1] * i1r[q] + w[2] * i2r[q] + w[3] * i3r[q];
             let bi = w[0] * i0i[q] + w[1] * i1i[q] + w[2] * i2i[q] + w[3] * i3i[q];
@@ -1057,16 +1079,16 @@ impl RailModes {
             gi[q] = bi;
         }
         // The rail at the point, `c eta` and `c lambda eta` (the fast form of `modal`
-        // there, for the outputs).
-        let (xr, xi) = (&*xr, &*xi);
-        let y = |q: usize| (cr[q] * xr[q] - ci[q] * xi[q], cr[q] * xi[q] + ci[q] * xr[q]);
-        let d = lane_sums(n, |q| y(q).0);
-        let v = lane_sums(n, |q| {
-            let (re, im) = y(q);
-            re * lr[q] - im * li[q]
-        });
-        let total = |a: [f64; 4]| (a[0] + a[1]) + (a[2] + a[3]);
-        self.under = Some((point, total(d), total(v)));
+        // there, for the outputs): the free response's plus the end force's, which is
+        // `Re sum c h phi_2 b f` (and with `lambda`) through the coupling interpolation.
+        let (d, v) = self.pending_free;
+        let e = point.element;
+        let c = &point.coupling;
+        self.under = Some((
+            point,
+            d + f * quadratic(&self.dynamic_element[e], c),
+            v + f * quadratic(&self.dynamic_velocity_element[e], c),
+        ));
         self.force_prev = self.force;
         self.force = f;
     }
