@@ -269,7 +269,9 @@ impl DiscreteCoupling {
         Ok(())
     }
 
-    /// The end state of the step for the non-contact acceleration `g`.
+    /// The end state of the step for the non-contact acceleration `g`; `guess`: the loads
+    /// the contact solve starts from (the last trial's in the step: they differ only as
+    /// much as its `g`).
     #[allow(clippy::too_many_arguments)]
     fn trial(
         &self,
@@ -280,6 +282,7 @@ impl DiscreteCoupling {
         t_next: f64,
         s_next: f64,
         g: [f64; 2],
+        guess: [f64; 2],
     ) -> Result<Trial, TrackError> {
         let e = model.contact_influence();
         let arms = [model.wheels[0].arm, model.wheels[1].arm];
@@ -301,7 +304,7 @@ impl DiscreteCoupling {
             }
             k_h[i] = model.wheels[i].hertz.k_h;
         }
-        let (loads, _) = solve_contact(k_h, d, a, self.loads)?;
+        let (loads, _) = solve_contact(k_h, d, a, guess)?;
         let contact = [0, 1].map(|k| e[0][k] * loads[0] + e[1][k] * loads[1]);
         let q = [0, 1].map(|k| q_free[k] + c * contact[k]);
         let v = [0, 1].map(|k| v0[k] + 0.5 * h * (a0[k] + g[k] + contact[k]));
@@ -348,8 +351,10 @@ impl DiscreteCoupling {
         let e = model.contact_influence();
         let mut g = [0, 1]
             .map(|k| self.acceleration[k] - (e[0][k] * self.loads[0] + e[1][k] * self.loads[1]));
-        let run = |g: [f64; 2]| self.trial(model, &prediction, &start, h, t_next, s_next, g);
-        let mut trial = run(g)?;
+        let run = |g: [f64; 2], guess: [f64; 2]| {
+            self.trial(model, &prediction, &start, h, t_next, s_next, g, guess)
+        };
+        let mut trial = run(g, self.loads)?;
         // Scale of the accelerations: gravity-like (the static load per mass) or larger.
         let scale = (e[0][0] * (self.loads[0].abs() + self.loads[1].abs()))
             .max(g[0].abs() + g[1].abs())
@@ -379,7 +384,7 @@ impl DiscreteCoupling {
                         let dg = 1e-6 * (g[k].abs() + 1.0);
                         let mut gk = g;
                         gk[k] += dg;
-                        let rk = run(gk)?.residual;
+                        let rk = run(gk, trial.loads)?.residual;
                         for (row, value) in j.iter_mut().zip(rk.iter().zip(r.iter())) {
                             row[k] = (value.0 - value.1) / dg;
                         }
@@ -398,7 +403,7 @@ impl DiscreteCoupling {
                 }
             };
             g = [0, 1].map(|k| g[k] - (inverse[k][0] * r[0] + inverse[k][1] * r[1]));
-            trial = run(g)?;
+            trial = run(g, trial.loads)?;
         }
         self.chord = jacobian_inverse.map(|j| (h, j));
         if !converged {
