@@ -1027,12 +1027,15 @@ impl RailModes {
         );
         let [o0r, o1r, o2r, o3r] = [o0r, o1r, o2r, o3r].map(|o| &o[..n]);
         let [o0i, o1i, o2i, o3i] = [o0i, o1i, o2i, o3i].map(|o| &o[..n]);
-        // Propagate and store the state, and the output shapes `c` at the point (kept for
-        // the commit): element by element, free of bounds checks (the slices are cut to
-        // the mode count), which the compiler vectorises.
+        // Propagate and store the state, and the output shapes `c` at the point: element by
+        // element, free of bounds checks (the slices are cut to the mode count), which the
+        // compiler vectorises.
         for q in 0..n {
             yr_out[q] = er[q] * xr[q] - ei[q] * xi[q] + g0r[q] * gr[q] - g0i[q] * gi[q];
             yi_out[q] = er[q] * xi[q] + ei[q] * xr[q] + g0r[q] * gi[q] + g0i[q] * gr[q];
+        }
+        // (A loop of its own: ten streams each keep their pointers in registers.)
+        for q in 0..n {
             cr_out[q] = w[0] * o0r[q] + w[1] * o1r[q] + w[2] * o2r[q] + w[3] * o3r[q];
             ci_out[q] = w[0] * o0i[q] + w[1] * o1i[q] + w[2] * o2i[q] + w[3] * o3i[q];
         }
