@@ -541,9 +541,8 @@ pub(crate) struct RailModes {
     pending_g: Split,
     scratch: Split,
     pending_point: Option<Point>,
-    /// The output shapes `c_p` at the prepared step's point (scratch of
-    /// [`Self::prepare`]), and there the free response's modal displacement and velocity,
-    /// `Re sum c y` and `Re sum c lambda y`.
+    /// Scratch of [`Self::prepare`] (the terms of the free response's modal displacement
+    /// and velocity at the point, `Re c_p y_p` and `Re c_p lambda_p y_p`), and their sums.
     pending_shape: Split,
     pending_free: (f64, f64),
     /// The modal part of the rail `(displacement, velocity)` at the point of the last
@@ -1021,10 +1020,11 @@ impl RailModes {
         let (er, ei) = (&self.decay.re[..n], &self.decay.im[..n]);
         let (g0r, g0i) = (&self.gamma0.re[..n], &self.gamma0.im[..n]);
         let (yr_out, yi_out) = (&mut self.scratch.re[..n], &mut self.scratch.im[..n]);
-        let (cr_out, ci_out) = (
+        let (p_out, pv_out) = (
             &mut self.pending_shape.re[..n],
             &mut self.pending_shape.im[..n],
         );
+        let (lr, li) = (&self.lambda_split.re[..n], &self.lambda_split.im[..n]);
         let [o0r, o1r, o2r, o3r] = [o0r, o1r, o2r, o3r].map(|o| &o[..n]);
         let [o0i, o1i, o2i, o3i] = [o0i, o1i, o2i, o3i].map(|o| &o[..n]);
         // Propagate and store the state, and the output shapes `c` at the point: element by
@@ -1034,19 +1034,21 @@ impl RailModes {
             yr_out[q] = er[q] * xr[q] - ei[q] * xi[q] + g0r[q] * gr[q] - g0i[q] * gi[q];
             yi_out[q] = er[q] * xi[q] + ei[q] * xr[q] + g0r[q] * gi[q] + g0i[q] * gr[q];
         }
-        // (A loop of its own: ten streams each keep their pointers in registers.)
+        // (A loop of its own: fewer streams each keep their pointers in registers.) The
+        // terms of `Re sum c y` and `Re sum c lambda y`, element-wise too.
         for q in 0..n {
-            cr_out[q] = w[0] * o0r[q] + w[1] * o1r[q] + w[2] * o2r[q] + w[3] * o3r[q];
-            ci_out[q] = w[0] * o0i[q] + w[1] * o1i[q] + w[2] * o2i[q] + w[3] * o3i[q];
+            let cr = w[0] * o0r[q] + w[1] * o1r[q] + w[2] * o2r[q] + w[3] * o3r[q];
+            let ci = w[0] * o0i[q] + w[1] * o1i[q] + w[2] * o2i[q] + w[3] * o3i[q];
+            let (pr, pi) = (
+                cr * yr_out[q] - ci * yi_out[q],
+                cr * yi_out[q] + ci * yr_out[q],
+            );
+            p_out[q] = pr;
+            pv_out[q] = pr * lr[q] - pi * li[q];
         }
-        // Then `sum c y` and `sum c lambda y` in four partial sums each (mode q into sum
-        // q mod 4).
-        let (lr, li) = (&self.lambda_split.re[..n], &self.lambda_split.im[..n]);
-        let (cr, ci, yr, yi) = (&*cr_out, &*ci_out, &*yr_out, &*yi_out);
-        let [acc, acc_v] = lane_sums_of(n, |q| {
-            let (pr, pi) = (cr[q] * yr[q] - ci[q] * yi[q], cr[q] * yi[q] + ci[q] * yr[q]);
-            [pr, pr * lr[q] - pi * li[q]]
-        });
+        // Then the sums, in four partial sums each (mode q into sum q mod 4).
+        let (p, pv) = (&*p_out, &*pv_out);
+        let [acc, acc_v] = lane_sums_of(n, |q| [p[q], pv[q]]);
         std::mem::swap(&mut self.scratch, &mut self.pending_y);
         let total = |a: [f64; 4]| (a[0] + a[1]) + (a[2] + a[3]);
         let free = total(acc);
