@@ -894,7 +894,6 @@ impl<F: FnMut(f64) -> f64> Search<'_, F> {
                 }
             }
         }
-        let g = |k: i64| heights[(k + w) as usize];
         let window = w;
         // The best sample, and the best other local maximum at least two steps from it (the
         // two sides of a pivot have nearly equal heights).
@@ -914,12 +913,21 @@ impl<F: FnMut(f64) -> f64> Search<'_, F> {
             window
         };
         let mut second = (0i64, f64::NEG_INFINITY, 0.0);
-        for k in (1 - reach)..reach {
-            let (g_prev, g_here, g_next) = (g(k - 1), g(k), g(k + 1));
-            // The cheapest test first (it rejects most samples once a candidate is found).
-            if g_here > second.1 && g_here >= g_prev && g_here >= g_next && (k - first.0).abs() >= 2
-            {
-                second = (k, g_here, g_here - g_prev.min(g_next));
+        if reach > 0 {
+            // k = 1 - reach .. reach - 1 with both neighbours, as windows of three heights.
+            let lo = (window + 1 - reach) as usize;
+            let hi = (window + reach - 1) as usize;
+            for (j, three) in heights[lo - 1..=hi + 1].windows(3).enumerate() {
+                let (g_prev, g_here, g_next) = (three[0], three[1], three[2]);
+                let k = (lo + j) as i64 - window;
+                // The cheapest test first (it rejects most samples once a candidate is found).
+                if g_here > second.1
+                    && g_here >= g_prev
+                    && g_here >= g_next
+                    && (k - first.0).abs() >= 2
+                {
+                    second = (k, g_here, g_here - g_prev.min(g_next));
+                }
             }
         }
         self.heights = heights;
