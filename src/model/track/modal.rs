@@ -584,21 +584,21 @@ const FOLDED_SHIFTS: usize = 2;
 /// independent lanes the compiler may keep in vector registers.
 #[inline(always)]
 fn lane_sums_of<const M: usize>(n: usize, term: impl Fn(usize) -> [f64; M]) -> [[f64; 4]; M] {
+    #[inline(always)]
+    fn add<const M: usize>(acc: &mut [[f64; 4]; M], lane: usize, t: [f64; M]) {
+        for (a, t) in acc.iter_mut().zip(t) {
+            a[lane] += t;
+        }
+    }
     let mut acc = [[0.0; 4]; M];
     let full = n - n % 4;
     for q in (0..full).step_by(4) {
         for lane in 0..4 {
-            let t = term(q + lane);
-            for k in 0..M {
-                acc[k][lane] += t[k];
-            }
+            add(&mut acc, lane, term(q + lane));
         }
     }
     for lane in 0..n - full {
-        let t = term(full + lane);
-        for k in 0..M {
-            acc[k][lane] += t[k];
-        }
+        add(&mut acc, lane, term(full + lane));
     }
     acc
 }
