@@ -92,29 +92,15 @@ pub(crate) fn decompose(
     basis_cutoff: f64,
 ) -> Result<Decomposition, String> {
     let n = m.nrows();
-    let l = nalgebra::linalg::Cholesky::new(hermitian_part(m))
-        .ok_or("mass matrix not positive definite")?
-        .l();
-    let linv = l
-        .solve_lower_triangular(&DMatrix::identity(n, n))
-        .ok_or("mass matrix singular")?;
+    let linv = inverse_mass_factor(m)?;
     let linv_h = linv.adjoint();
     let kt_full = hermitian_part(&product(&product(&linv, k), &linv_h));
-    let eig = nalgebra::linalg::SymmetricEigen::try_new(kt_full.clone(), f64::EPSILON, 100_000)
-        .ok_or("undamped eigenproblem did not converge")?;
-    let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
-    let omega2: Vec<f64> = order.iter().map(|&i| eig.eigenvalues[i]).collect();
-    if omega2.iter().any(|w| !(*w > 0.0 && w.is_finite())) {
-        return Err("stiffness matrix not positive definite (a support is missing)".into());
-    }
-    let undamped: Vec<f64> = omega2.iter().map(|w| w.sqrt()).collect();
-    let phi_all = DMatrix::from_fn(n, n, |i, j| eig.eigenvectors[(i, order[j])]);
+    let (omega2, undamped, phi_all) = undamped_modes(&kt_full)?;
     let t_all = product(&linv_h, &phi_all);
     // K^-1 = sum_r t_r t_r^H / omega_r^2.
     let t_scaled = DMatrix::from_fn(n, n, |i, r| t_all[(i, r)] / omega2[r]);
     let flexibility = product(&t_scaled, &t_all.adjoint());
-    let basis = reduced_basis(
+    let (phi, omega) = reduced_basis(
         &phi_all,
         &omega2,
         &undamped,
@@ -123,7 +109,6 @@ pub(crate) fn decompose(
         &kt_full,
         basis_cutoff,
     )?;
-    let (phi, omega) = basis;
     let r = omega.len();
     let t = product(&linv_h, &phi);
     // The dofs the damping acts on.
@@ -156,6 +141,33 @@ pub(crate) fn decompose(
         flexibility,
         undamped,
     })
+}
+
+/// `L^-1` of the mass matrix's Cholesky factor `M = L L^H`.
+fn inverse_mass_factor(m: &DMatrix<C64>) -> Result<DMatrix<C64>, String> {
+    let n = m.nrows();
+    let l = nalgebra::linalg::Cholesky::new(hermitian_part(m))
+        .ok_or("mass matrix not positive definite")?
+        .l();
+    Ok(l.solve_lower_triangular(&DMatrix::identity(n, n))
+        .ok_or("mass matrix singular")?)
+}
+
+/// The undamped modes of the mass-normalised stiffness `kt_full`, ascending:
+/// `(omega^2, omega, Phi)`.
+fn undamped_modes(kt_full: &DMatrix<C64>) -> Result<(Vec<f64>, Vec<f64>, DMatrix<C64>), String> {
+    let n = kt_full.nrows();
+    let eig = nalgebra::linalg::SymmetricEigen::try_new(kt_full.clone(), f64::EPSILON, 100_000)
+        .ok_or("undamped eigenproblem did not converge")?;
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
+    let omega2: Vec<f64> = order.iter().map(|&i| eig.eigenvalues[i]).collect();
+    if omega2.iter().any(|w| !(*w > 0.0 && w.is_finite())) {
+        return Err("stiffness matrix not positive definite (a support is missing)".into());
+    }
+    let undamped: Vec<f64> = omega2.iter().map(|w| w.sqrt()).collect();
+    let phi_all = DMatrix::from_fn(n, n, |i, j| eig.eigenvectors[(i, order[j])]);
+    Ok((omega2, undamped, phi_all))
 }
 
 /// The reduced basis of [`decompose`] (in the mass-normalised coordinates of `kt_full`, its
@@ -250,7 +262,8 @@ fn state_modes(omega: &[f64], chat: &DMatrix<C64>) -> Result<(DVector<C64>, DMat
 }
 
 /// [`decompose`] as it was written first, every product nalgebra's complex one and the
-/// damping through all dofs: the reference the tests hold it to.
+/// damping through all dofs (the reduced basis and the damped eigenproblem shared): the
+/// reference the tests hold it to.
 #[cfg(test)]
 fn decompose_reference(
     m: &DMatrix<C64>,
@@ -259,102 +272,28 @@ fn decompose_reference(
     basis_cutoff: f64,
 ) -> Result<Decomposition, String> {
     let n = m.nrows();
-    let l = nalgebra::linalg::Cholesky::new(hermitian_part(m))
-        .ok_or("mass matrix not positive definite")?
-        .l();
-    let linv = l
-        .solve_lower_triangular(&DMatrix::identity(n, n))
-        .ok_or("mass matrix singular")?;
+    let linv = inverse_mass_factor(m)?;
     let kt_full = hermitian_part(&(&linv * k * linv.adjoint()));
     let ct = hermitian_part(&(&linv * c * linv.adjoint()));
-    let eig = nalgebra::linalg::SymmetricEigen::try_new(kt_full.clone(), f64::EPSILON, 100_000)
-        .ok_or("undamped eigenproblem did not converge")?;
-    let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
-    let omega2: Vec<f64> = order.iter().map(|&i| eig.eigenvalues[i]).collect();
-    if omega2.iter().any(|w| !(*w > 0.0 && w.is_finite())) {
-        return Err("stiffness matrix not positive definite (a support is missing)".into());
-    }
-    let undamped: Vec<f64> = omega2.iter().map(|w| w.sqrt()).collect();
-    let phi_all = DMatrix::from_fn(n, n, |i, j| eig.eigenvectors[(i, order[j])]);
+    let (omega2, undamped, phi_all) = undamped_modes(&kt_full)?;
     let t_all = linv.adjoint() * &phi_all;
     let flexibility = DMatrix::from_fn(n, n, |i, j| {
         (0..n)
             .map(|r| t_all[(i, r)] * t_all[(j, r)].conj() / omega2[r])
             .sum::<C64>()
     });
-    // The reduced basis: the undamped modes up to the basis cutoff (at least one), plus
-    // the dropped modes' static response to a force at each damped dof (the pads' and the
-    // ballast's dampers push there): with it, the kept modes feel the dampers' coupling
-    // through the dropped modes quasi-statically (modal truncation augmentation).
-    let kept_undamped = undamped
-        .iter()
-        .filter(|&&w| w <= basis_cutoff)
-        .count()
-        .max(1);
-    let mut basis: Vec<DVector<C64>> = (0..kept_undamped)
-        .map(|j| phi_all.column(j).into_owned())
-        .collect();
-    let mut omega: Vec<f64> = undamped[..kept_undamped].to_vec();
-    if kept_undamped < n {
-        let mut extra: Vec<DVector<C64>> = Vec::new();
-        for dof in (0..n).filter(|&j| c[(j, j)].norm() > 0.0) {
-            let force = linv.column(dof);
-            let mut x = DVector::<C64>::zeros(n);
-            for (k, w2) in omega2.iter().enumerate().skip(kept_undamped) {
-                let col = phi_all.column(k);
-                x += col * (col.dotc(&force) / *w2);
-            }
-            for e in &extra {
-                let proj = e.dotc(&x);
-                x -= e * proj;
-            }
-            let norm = x.norm();
-            let scale = (kept_undamped..n)
-                .map(|k| phi_all.column(k).dotc(&force).norm() / omega2[k])
-                .fold(0.0, f64::max);
-            if norm > 1e-8 * scale {
-                extra.push(x / C64::new(norm, 0.0));
-            }
-        }
-        if !extra.is_empty() {
-            let xm = DMatrix::from_columns(&extra);
-            let ka = hermitian_part(&(xm.adjoint() * &kt_full * &xm));
-            let sub = nalgebra::linalg::SymmetricEigen::try_new(ka, f64::EPSILON, 100_000)
-                .ok_or("attachment eigenproblem did not converge")?;
-            let rotated = &xm * &sub.eigenvectors;
-            for j in 0..extra.len() {
-                let w2 = sub.eigenvalues[j];
-                if w2.is_nan() || w2 <= 0.0 {
-                    return Err("attachment vector without stiffness".into());
-                }
-                basis.push(rotated.column(j).into_owned());
-                omega.push(w2.sqrt());
-            }
-        }
-    }
-    let r = basis.len();
-    let phi = DMatrix::from_columns(&basis);
+    let (phi, omega) = reduced_basis(
+        &phi_all,
+        &omega2,
+        &undamped,
+        &linv,
+        c,
+        &kt_full,
+        basis_cutoff,
+    )?;
+    let r = omega.len();
     let chat = phi.adjoint() * &ct * &phi;
-    let mut a = DMatrix::<C64>::zeros(2 * r, 2 * r);
-    for i in 0..r {
-        a[(i, r + i)] = C64::new(omega[i], 0.0);
-        a[(r + i, i)] = C64::new(-omega[i], 0.0);
-        for j in 0..r {
-            a[(r + i, r + j)] = -chat[(i, j)];
-        }
-    }
-    let (values, v) = eigen(&a).map_err(|e| e.to_string())?;
-    let a_norm = a.iter().map(|x| x.norm()).fold(0.0, f64::max);
-    for p in 0..2 * r {
-        let col = v.column(p);
-        let residual = (&a * col - col * values[p]).norm();
-        if residual.is_nan() || residual > 1e-10 * a_norm {
-            return Err(format!(
-                "eigenpair {p} has residual {residual:e} (|A| = {a_norm:e})"
-            ));
-        }
-    }
+    let (values, v) = state_modes(&omega, &chat)?;
     let w = v
         .clone()
         .try_inverse()
@@ -1388,7 +1327,6 @@ impl RailModes {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::track::beam::Section;
     use crate::model::track::supports::Support;
 
     fn relative(a: &DMatrix<C64>, b: &DMatrix<C64>) -> f64 {
@@ -1401,33 +1339,20 @@ mod tests {
     /// eigenvector's scaling) and the flexibility to 1e-10 relative.
     #[test]
     fn decomposition_equals_the_reference() {
-        let section = Section {
-            bending_stiffness: 6.4155e6,
-            shear_stiffness: 2.4393e8,
-            mass_per_length: 60.37,
-            rotary_inertia_per_length: 0.2398,
-        };
+        let in_phase = crate::model::track::supports::tests::bay(12);
         let ratio: f64 = 0.5 / 0.76;
-        let supports = [
-            Support {
-                pad_stiffness: 6.5e7,
-                pad_damping: 7.5e4,
-                sleeper_mass: Some(125.5),
-                ballast_stiffness: 1.3775e8,
-                ballast_damping: 5.88e4,
-            },
-            Support {
-                pad_stiffness: 6.5e7,
-                pad_damping: 7.5e4,
+        let anti_phase = Bay {
+            support: Support {
                 sleeper_mass: Some(141.0 / (2.0 * 0.76 * 0.76)),
-                ballast_stiffness: 1.3775e8 * ratio * ratio,
-                ballast_damping: 5.88e4 * ratio * ratio,
+                ballast_stiffness: in_phase.support.ballast_stiffness * ratio * ratio,
+                ballast_damping: in_phase.support.ballast_damping * ratio * ratio,
+                ..in_phase.support
             },
-        ];
+            ..in_phase.clone()
+        };
         let mut compared = 0;
         let (mut worst, mut worst_kept) = (0.0f64, 0.0f64);
-        for support in supports {
-            let bay = Bay::beam(&section, 0.6, 12, support);
+        for bay in [in_phase, anti_phase] {
             for m in [0usize, 1, 5, 11, 16] {
                 let mu = std::f64::consts::TAU * m as f64 / 32.0;
                 let (mass, damping, stiffness) = bay.matrices(mu);

@@ -306,10 +306,11 @@ impl Bay {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    fn bay(elements: usize) -> Bay {
+    /// The default track's in-phase bay with `elements` elements per span.
+    pub(crate) fn bay(elements: usize) -> Bay {
         let section = Section {
             bending_stiffness: 6.4155e6,
             shear_stiffness: 2.4393e8,
