@@ -153,9 +153,11 @@ fn inverse_mass_factor(m: &DMatrix<C64>) -> Result<DMatrix<C64>, String> {
         .ok_or("mass matrix singular")?)
 }
 
-/// The undamped modes of the mass-normalised stiffness `kt_full`, ascending:
-/// `(omega^2, omega, Phi)`.
-fn undamped_modes(kt_full: &DMatrix<C64>) -> Result<(Vec<f64>, Vec<f64>, DMatrix<C64>), String> {
+/// Undamped modes, ascending: `(omega^2, omega, Phi)` (rad/s, unit columns).
+type UndampedModes = (Vec<f64>, Vec<f64>, DMatrix<C64>);
+
+/// The undamped modes of the mass-normalised stiffness `kt_full`.
+fn undamped_modes(kt_full: &DMatrix<C64>) -> Result<UndampedModes, String> {
     let n = kt_full.nrows();
     let eig = nalgebra::linalg::SymmetricEigen::try_new(kt_full.clone(), f64::EPSILON, 100_000)
         .ok_or("undamped eigenproblem did not converge")?;
