@@ -48,7 +48,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::eigen::{eigen, C64};
+use super::eigen::{eigen, product, C64};
 use super::supports::{Bay, Point};
 
 /// The modes of one wave.
@@ -79,6 +79,12 @@ fn hermitian_part(m: &DMatrix<C64>) -> DMatrix<C64> {
 /// move; their static flexibility stays in `flexibility` (exact `K^-1`), so the static
 /// correction still makes static deflections exact. docs/track.md, section 3.3 checks the
 /// result against the direct solution.
+///
+/// The dense products go through [`product`] (real kernels), and the damping enters the
+/// reduced basis only through the dofs it acts on (`C` is zero elsewhere: the pads and the
+/// ballast): `Phi^H L^-1 C L^-H Phi = T_D^H C_DD T_D`, `T = L^-H Phi` restricted to those
+/// rows; the input matrix `W Phi^H L^-1 = W T^H`. `tests` hold the result equal to the
+/// direct products (`decompose_reference`).
 pub(crate) fn decompose(
     m: &DMatrix<C64>,
     c: &DMatrix<C64>,
@@ -86,14 +92,73 @@ pub(crate) fn decompose(
     basis_cutoff: f64,
 ) -> Result<Decomposition, String> {
     let n = m.nrows();
+    let linv = inverse_mass_factor(m)?;
+    let linv_h = linv.adjoint();
+    let kt_full = hermitian_part(&product(&product(&linv, k), &linv_h));
+    let (omega2, undamped, phi_all) = undamped_modes(&kt_full)?;
+    let t_all = product(&linv_h, &phi_all);
+    // K^-1 = sum_r t_r t_r^H / omega_r^2.
+    let t_scaled = DMatrix::from_fn(n, n, |i, r| t_all[(i, r)] / omega2[r]);
+    let flexibility = product(&t_scaled, &t_all.adjoint());
+    let (phi, omega) = reduced_basis(
+        &phi_all,
+        &omega2,
+        &undamped,
+        &linv,
+        c,
+        &kt_full,
+        basis_cutoff,
+    )?;
+    let r = omega.len();
+    let t = product(&linv_h, &phi);
+    // The dofs the damping acts on.
+    let damped: Vec<usize> = (0..n)
+        .filter(|&j| {
+            (0..n).any(|i| c[(i, j)] != C64::new(0.0, 0.0) || c[(j, i)] != C64::new(0.0, 0.0))
+        })
+        .collect();
+    let t_d = t.select_rows(&damped);
+    let c_d = hermitian_part(&c.select_rows(&damped).select_columns(&damped));
+    let chat = t_d.adjoint() * &c_d * &t_d;
+    let (values, v) = state_modes(&omega, &chat)?;
+    let w = v
+        .clone()
+        .try_inverse()
+        .ok_or("eigenvectors are linearly dependent (defective state matrix)")?;
+    let identity_error = (product(&v, &w) - DMatrix::<C64>::identity(2 * r, 2 * r)).norm();
+    if identity_error.is_nan() || identity_error > 1e-8 {
+        return Err(format!(
+            "eigenvector basis is ill-conditioned: |V V^-1 - I| = {identity_error:e}"
+        ));
+    }
+    let t_over_omega = DMatrix::from_fn(n, r, |i, j| t[(i, j)] / omega[j]);
+    let vq = product(&t_over_omega, &v.rows(0, r).into_owned());
+    let b = product(&w.columns(r, r).into_owned(), &t.adjoint());
+    Ok(Decomposition {
+        lambda: values.iter().copied().collect(),
+        vq,
+        b,
+        flexibility,
+        undamped,
+    })
+}
+
+/// `L^-1` of the mass matrix's Cholesky factor `M = L L^H`.
+fn inverse_mass_factor(m: &DMatrix<C64>) -> Result<DMatrix<C64>, String> {
+    let n = m.nrows();
     let l = nalgebra::linalg::Cholesky::new(hermitian_part(m))
         .ok_or("mass matrix not positive definite")?
         .l();
-    let linv = l
-        .solve_lower_triangular(&DMatrix::identity(n, n))
-        .ok_or("mass matrix singular")?;
-    let kt_full = hermitian_part(&(&linv * k * linv.adjoint()));
-    let ct = hermitian_part(&(&linv * c * linv.adjoint()));
+    Ok(l.solve_lower_triangular(&DMatrix::identity(n, n))
+        .ok_or("mass matrix singular")?)
+}
+
+/// Undamped modes, ascending: `(omega^2, omega, Phi)` (rad/s, unit columns).
+type UndampedModes = (Vec<f64>, Vec<f64>, DMatrix<C64>);
+
+/// The undamped modes of the mass-normalised stiffness `kt_full`.
+fn undamped_modes(kt_full: &DMatrix<C64>) -> Result<UndampedModes, String> {
+    let n = kt_full.nrows();
     let eig = nalgebra::linalg::SymmetricEigen::try_new(kt_full.clone(), f64::EPSILON, 100_000)
         .ok_or("undamped eigenproblem did not converge")?;
     let mut order: Vec<usize> = (0..n).collect();
@@ -104,16 +169,25 @@ pub(crate) fn decompose(
     }
     let undamped: Vec<f64> = omega2.iter().map(|w| w.sqrt()).collect();
     let phi_all = DMatrix::from_fn(n, n, |i, j| eig.eigenvectors[(i, order[j])]);
-    let t_all = linv.adjoint() * &phi_all;
-    let flexibility = DMatrix::from_fn(n, n, |i, j| {
-        (0..n)
-            .map(|r| t_all[(i, r)] * t_all[(j, r)].conj() / omega2[r])
-            .sum::<C64>()
-    });
-    // The reduced basis: the undamped modes up to the basis cutoff (at least one), plus
-    // the dropped modes' static response to a force at each damped dof (the pads' and the
-    // ballast's dampers push there): with it, the kept modes feel the dampers' coupling
-    // through the dropped modes quasi-statically (modal truncation augmentation).
+    Ok((omega2, undamped, phi_all))
+}
+
+/// The reduced basis of [`decompose`] (in the mass-normalised coordinates of `kt_full`, its
+/// undamped modes `phi_all` with `omega2`, ascending): the undamped modes up to the basis
+/// cutoff (at least one), plus the dropped modes' static response to a force at each damped
+/// dof (the pads' and the ballast's dampers push there): with it, the kept modes feel the
+/// dampers' coupling through the dropped modes quasi-statically (modal truncation
+/// augmentation). Returns the basis' columns and their frequencies, rad/s.
+fn reduced_basis(
+    phi_all: &DMatrix<C64>,
+    omega2: &[f64],
+    undamped: &[f64],
+    linv: &DMatrix<C64>,
+    c: &DMatrix<C64>,
+    kt_full: &DMatrix<C64>,
+    basis_cutoff: f64,
+) -> Result<(DMatrix<C64>, Vec<f64>), String> {
+    let n = phi_all.nrows();
     let kept_undamped = undamped
         .iter()
         .filter(|&&w| w <= basis_cutoff)
@@ -146,7 +220,7 @@ pub(crate) fn decompose(
         }
         if !extra.is_empty() {
             let xm = DMatrix::from_columns(&extra);
-            let ka = hermitian_part(&(xm.adjoint() * &kt_full * &xm));
+            let ka = hermitian_part(&(xm.adjoint() * kt_full * &xm));
             let sub = nalgebra::linalg::SymmetricEigen::try_new(ka, f64::EPSILON, 100_000)
                 .ok_or("attachment eigenproblem did not converge")?;
             let rotated = &xm * &sub.eigenvectors;
@@ -160,9 +234,13 @@ pub(crate) fn decompose(
             }
         }
     }
-    let r = basis.len();
-    let phi = DMatrix::from_columns(&basis);
-    let chat = phi.adjoint() * &ct * &phi;
+    Ok((DMatrix::from_columns(&basis), omega))
+}
+
+/// The eigenvalues and eigenvectors of the first-order state matrix
+/// `A = [[0, Omega], [-Omega, -chat]]` of [`decompose`], each pair checked by its residual.
+fn state_modes(omega: &[f64], chat: &DMatrix<C64>) -> Result<(DVector<C64>, DMatrix<C64>), String> {
+    let r = omega.len();
     let mut a = DMatrix::<C64>::zeros(2 * r, 2 * r);
     for i in 0..r {
         a[(i, r + i)] = C64::new(omega[i], 0.0);
@@ -173,15 +251,51 @@ pub(crate) fn decompose(
     }
     let (values, v) = eigen(&a).map_err(|e| e.to_string())?;
     let a_norm = a.iter().map(|x| x.norm()).fold(0.0, f64::max);
+    let av = product(&a, &v);
     for p in 0..2 * r {
-        let col = v.column(p);
-        let residual = (&a * col - col * values[p]).norm();
+        let residual = (av.column(p) - v.column(p) * values[p]).norm();
         if residual.is_nan() || residual > 1e-10 * a_norm {
             return Err(format!(
                 "eigenpair {p} has residual {residual:e} (|A| = {a_norm:e})"
             ));
         }
     }
+    Ok((values, v))
+}
+
+/// [`decompose`] as it was written first, every product nalgebra's complex one and the
+/// damping through all dofs (the reduced basis and the damped eigenproblem shared): the
+/// reference the tests hold it to.
+#[cfg(test)]
+fn decompose_reference(
+    m: &DMatrix<C64>,
+    c: &DMatrix<C64>,
+    k: &DMatrix<C64>,
+    basis_cutoff: f64,
+) -> Result<Decomposition, String> {
+    let n = m.nrows();
+    let linv = inverse_mass_factor(m)?;
+    let kt_full = hermitian_part(&(&linv * k * linv.adjoint()));
+    let ct = hermitian_part(&(&linv * c * linv.adjoint()));
+    let (omega2, undamped, phi_all) = undamped_modes(&kt_full)?;
+    let t_all = linv.adjoint() * &phi_all;
+    let flexibility = DMatrix::from_fn(n, n, |i, j| {
+        (0..n)
+            .map(|r| t_all[(i, r)] * t_all[(j, r)].conj() / omega2[r])
+            .sum::<C64>()
+    });
+    let (phi, omega) = reduced_basis(
+        &phi_all,
+        &omega2,
+        &undamped,
+        &linv,
+        c,
+        &kt_full,
+        basis_cutoff,
+    )?;
+    let r = omega.len();
+    let chat = phi.adjoint() * &ct * &phi;
+    let (values, v) = state_modes(&omega, &chat)?;
     let w = v
         .clone()
         .try_inverse()
@@ -327,8 +441,10 @@ pub(crate) struct RailModes {
     static_correction: bool,
     /// `e^{2 pi i k / N}`, k = 0..N.
     phases: Vec<C64>,
-    /// Per kept mode: eigenvalue and wave index m.
+    /// Per kept mode: eigenvalue (also as two arrays, for the stepping's loops) and wave
+    /// index m.
     lambda: Vec<C64>,
+    lambda_split: Split,
     wave_index: Vec<i64>,
     /// Output shapes `c` and input shapes `b` on the coupling dofs,
     /// `[(element * 4 + a) * modes + p]`.
@@ -356,19 +472,24 @@ pub(crate) struct RailModes {
     decay: Split,
     gamma0: Split,
     gamma1: Split,
-    /// Step compliance of the kept modes on the coupling dofs, per element.
+    /// Step compliance of the kept modes on the coupling dofs, per element
+    /// (`Re sum c h phi_2 b`), and the same for the velocity (`Re sum c lambda h phi_2 b`):
+    /// the end force's part of the rail's modal displacement and velocity there.
     dynamic_element: Vec<[[f64; 4]; 4]>,
+    dynamic_velocity_element: Vec<[[f64; 4]; 4]>,
     /// Prepared step: propagated modal state and the point; scratch for the frame turn.
     pending_y: Split,
     pending_g: Split,
     scratch: Split,
     pending_point: Option<Point>,
-    /// The output shapes `c_p` at the prepared step's point (what [`Self::commit`] reads
-    /// the rail there with).
+    /// Scratch of [`Self::prepare`] (the terms of the free response's modal displacement
+    /// and velocity at the point, `Re c_p y_p` and `Re c_p lambda_p y_p`), and their sums.
     pending_shape: Split,
+    pending_free: (f64, f64),
     /// The modal part of the rail `(displacement, velocity)` at the point of the last
-    /// committed step, summed in the commit's pass over the modes (the fast form of
-    /// [`Self::modal`] there; `None` after a restore or a static set).
+    /// committed step: the prepared free response plus the end force through the step
+    /// compliances (the fast form of [`Self::modal`] there; `None` after a restore or a
+    /// static set).
     under: Option<(Point, f64, f64)>,
 }
 
@@ -382,6 +503,10 @@ pub(crate) struct ProbeTable {
     shifts: usize,
     /// Output shapes of the probe in its own bay (shift 0), per mode.
     out: Split,
+    /// The output shapes with each shift's phase `e^{i mu_p shift}` folded in, for the
+    /// shifts below [`FOLDED_SHIFTS`] (the nearest sleeper's: [`RailModes::read_tables`]
+    /// reads them as plain arrays).
+    folded: Vec<Split>,
     /// Per `shift * elements + element`: the exact static flexibility against
     /// [`Point::weights`], the kept modes' static flexibility and the instant term against
     /// [`Point::coupling`].
@@ -390,19 +515,31 @@ pub(crate) struct ProbeTable {
     instant: Vec<[f64; 4]>,
 }
 
-/// `sum_q term(q)`, `q < n`, in four partial sums (term q into sum q mod 4), each in the
-/// order of `q`: independent lanes the compiler may keep in vector registers.
+/// Shifts of a [`ProbeTable`] whose output shapes are kept with their phase folded in: the
+/// nearest sleeper is the one at the start or the end of the wheels' bay, read after every
+/// step. (Every shift would cost the ring's length times the modes per table.)
+const FOLDED_SHIFTS: usize = 2;
+
+/// `M` sums `sum_q term(q)[k]`, `q < n`, in one pass (the terms of a mode share their
+/// loads), each in four partial sums (term q into sum q mod 4) in the order of `q`:
+/// independent lanes the compiler may keep in vector registers.
 #[inline(always)]
-fn lane_sums(n: usize, term: impl Fn(usize) -> f64) -> [f64; 4] {
-    let mut acc = [0.0; 4];
-    let full = n - n % 4;
-    for q in (0..full).step_by(4) {
-        for (lane, a) in acc.iter_mut().enumerate() {
-            *a += term(q + lane);
+fn lane_sums_of<const M: usize>(n: usize, term: impl Fn(usize) -> [f64; M]) -> [[f64; 4]; M] {
+    #[inline(always)]
+    fn add<const M: usize>(acc: &mut [[f64; 4]; M], lane: usize, t: [f64; M]) {
+        for (a, t) in acc.iter_mut().zip(t) {
+            a[lane] += t;
         }
     }
-    for (lane, a) in acc.iter_mut().enumerate().take(n - full) {
-        *a += term(full + lane);
+    let mut acc = [[0.0; 4]; M];
+    let full = n - n % 4;
+    for q in (0..full).step_by(4) {
+        for lane in 0..4 {
+            add(&mut acc, lane, term(q + lane));
+        }
+    }
+    for lane in 0..n - full {
+        add(&mut acc, lane, term(full + lane));
     }
     acc
 }
@@ -511,6 +648,10 @@ impl RailModes {
                 }
             }
         }
+        let mut lambda_split = Split::zeros(modes);
+        for (q, l) in lambda.iter().enumerate() {
+            lambda_split.set(q, *l);
+        }
         let mut this = Self {
             bay,
             ring,
@@ -518,6 +659,7 @@ impl RailModes {
             static_correction,
             phases,
             lambda,
+            lambda_split,
             wave_index,
             out_shape,
             in_shape,
@@ -534,11 +676,13 @@ impl RailModes {
             gamma0: Split::zeros(modes),
             gamma1: Split::zeros(modes),
             dynamic_element: vec![[[0.0; 4]; 4]; elements],
+            dynamic_velocity_element: vec![[[0.0; 4]; 4]; elements],
             pending_y: Split::zeros(modes),
             pending_g: Split::zeros(modes),
             scratch: Split::zeros(modes),
             pending_point: None,
             pending_shape: Split::zeros(modes),
+            pending_free: (0.0, 0.0),
             under: None,
         };
         for e in 0..elements {
@@ -591,9 +735,19 @@ impl RailModes {
                 })
             })
             .collect();
+        let folded = (0..shifts.min(FOLDED_SHIFTS))
+            .map(|shift| {
+                let mut shapes = Split::zeros(modes);
+                for q in 0..modes {
+                    shapes.set(q, self.output(shift as i64, probe, q));
+                }
+                shapes
+            })
+            .collect();
         let mut t = ProbeTable {
             shifts,
             out,
+            folded,
             exact: vec![[0.0; 4]; shifts * elements],
             modal_static: vec![[0.0; 4]; shifts * elements],
             instant: vec![[0.0; 4]; shifts * elements],
@@ -633,17 +787,24 @@ impl RailModes {
         }
         let (er, ei) = (&self.eta.re, &self.eta.im);
         let mut sums = [(0.0, 0.0); K];
-        for wave in &self.waves {
-            let phase = self.phase(wave.m as i64 * shift as i64);
-            for q in wave.first..wave.first + wave.kept.len() {
-                let l = self.lambda[q];
-                for (t, (d, v)) in tables.iter().zip(sums.iter_mut()) {
-                    let c = t.out.get(q) * phase;
-                    let (yr, yi) = (c.re * er[q] - c.im * ei[q], c.re * ei[q] + c.im * er[q]);
-                    *d += yr;
-                    *v += yr * l.re - yi * l.im;
-                }
+        if tables.iter().all(|t| shift < t.folded.len()) {
+            // The phases folded in: `c eta` and `c lambda eta` over plain arrays, in four
+            // lanes (the compiler vectorises them).
+            let n = self.mode_count();
+            let (er, ei) = (&er[..n], &ei[..n]);
+            let (lr, li) = (&self.lambda_split.re[..n], &self.lambda_split.im[..n]);
+            let total = |a: [f64; 4]| (a[0] + a[1]) + (a[2] + a[3]);
+            for (t, sum) in tables.iter().zip(sums.iter_mut()) {
+                let shapes = &t.folded[shift];
+                let (cr, ci) = (&shapes.re[..n], &shapes.im[..n]);
+                let [d, v] = lane_sums_of(n, |q| {
+                    let (yr, yi) = (cr[q] * er[q] - ci[q] * ei[q], cr[q] * ei[q] + ci[q] * er[q]);
+                    [yr, yr * lr[q] - yi * li[q]]
+                });
+                *sum = (total(d), total(v));
             }
+        } else {
+            self.read_tables_phased(&tables, shift, &mut sums);
         }
         let row = shift * self.bay.elements() + at.element;
         Some(std::array::from_fn(|k| {
@@ -658,6 +819,29 @@ impl RailModes {
             };
             self.corrected(sums[k], residual)
         }))
+    }
+
+    /// The modal sums of [`Self::read_tables`] for a shift without folded shapes: the phase
+    /// per wave applied to each mode's output shape.
+    fn read_tables_phased<const K: usize>(
+        &self,
+        tables: &[&ProbeTable; K],
+        shift: usize,
+        sums: &mut [(f64, f64); K],
+    ) {
+        let (er, ei) = (&self.eta.re, &self.eta.im);
+        for wave in &self.waves {
+            let phase = self.phase(wave.m as i64 * shift as i64);
+            for q in wave.first..wave.first + wave.kept.len() {
+                let l = self.lambda[q];
+                for (t, (d, v)) in tables.iter().zip(sums.iter_mut()) {
+                    let c = t.out.get(q) * phase;
+                    let (yr, yi) = (c.re * er[q] - c.im * ei[q], c.re * ei[q] + c.im * er[q]);
+                    *d += yr;
+                    *v += yr * l.re - yi * l.im;
+                }
+            }
+        }
     }
 
     /// Number of kept (complex) modes.
@@ -699,18 +883,20 @@ impl RailModes {
         }
         for e in 0..self.bay.elements() {
             let mut d = [[0.0; 4]; 4];
-            for (a, row) in d.iter_mut().enumerate() {
-                for (b, value) in row.iter_mut().enumerate() {
-                    *value = (0..modes)
-                        .map(|q| {
-                            let c = self.out_shape.get((e * 4 + a) * modes + q);
-                            let bq = self.in_shape.get((e * 4 + b) * modes + q);
-                            (c * self.gamma1.get(q) * bq).re
-                        })
-                        .sum();
+            let mut dv = [[0.0; 4]; 4];
+            for a in 0..4 {
+                for b in 0..4 {
+                    for q in 0..modes {
+                        let c = self.out_shape.get((e * 4 + a) * modes + q);
+                        let bq = self.in_shape.get((e * 4 + b) * modes + q);
+                        let cgb = c * self.gamma1.get(q) * bq;
+                        d[a][b] += cgb.re;
+                        dv[a][b] += (cgb * self.lambda[q]).re;
+                    }
                 }
             }
             self.dynamic_element[e] = symmetrised(d);
+            self.dynamic_velocity_element[e] = symmetrised(dv);
         }
     }
 
@@ -775,25 +961,39 @@ impl RailModes {
         let (er, ei) = (&self.decay.re[..n], &self.decay.im[..n]);
         let (g0r, g0i) = (&self.gamma0.re[..n], &self.gamma0.im[..n]);
         let (yr_out, yi_out) = (&mut self.scratch.re[..n], &mut self.scratch.im[..n]);
-        let (cr_out, ci_out) = (
+        let (p_out, pv_out) = (
             &mut self.pending_shape.re[..n],
             &mut self.pending_shape.im[..n],
         );
+        let (lr, li) = (&self.lambda_split.re[..n], &self.lambda_split.im[..n]);
         let [o0r, o1r, o2r, o3r] = [o0r, o1r, o2r, o3r].map(|o| &o[..n]);
         let [o0i, o1i, o2i, o3i] = [o0i, o1i, o2i, o3i].map(|o| &o[..n]);
-        // Propagate and store the state, and the output shapes `c` at the point (kept for
-        // the commit): element by element, free of bounds checks (the slices are cut to
-        // the mode count), which the compiler vectorises.
+        // Propagate and store the state, and the output shapes `c` at the point: element by
+        // element, free of bounds checks (the slices are cut to the mode count), which the
+        // compiler vectorises.
         for q in 0..n {
             yr_out[q] = er[q] * xr[q] - ei[q] * xi[q] + g0r[q] * gr[q] - g0i[q] * gi[q];
             yi_out[q] = er[q] * xi[q] + ei[q] * xr[q] + g0r[q] * gi[q] + g0i[q] * gr[q];
-            cr_out[q] = w[0] * o0r[q] + w[1] * o1r[q] + w[2] * o2r[q] + w[3] * o3r[q];
-            ci_out[q] = w[0] * o0i[q] + w[1] * o1i[q] + w[2] * o2i[q] + w[3] * o3i[q];
         }
-        // Then `sum c y` in four partial sums (mode q into sum q mod 4).
-        let acc = lane_sums(n, |q| cr_out[q] * yr_out[q] - ci_out[q] * yi_out[q]);
+        // (A loop of its own: fewer streams each keep their pointers in registers.) The
+        // terms of `Re sum c y` and `Re sum c lambda y`, element-wise too.
+        for q in 0..n {
+            let cr = w[0] * o0r[q] + w[1] * o1r[q] + w[2] * o2r[q] + w[3] * o3r[q];
+            let ci = w[0] * o0i[q] + w[1] * o1i[q] + w[2] * o2i[q] + w[3] * o3i[q];
+            let (pr, pi) = (
+                cr * yr_out[q] - ci * yi_out[q],
+                cr * yi_out[q] + ci * yr_out[q],
+            );
+            p_out[q] = pr;
+            pv_out[q] = pr * lr[q] - pi * li[q];
+        }
+        // Then the sums, in four partial sums each (mode q into sum q mod 4).
+        let (p, pv) = (&*p_out, &*pv_out);
+        let [acc, acc_v] = lane_sums_of(n, |q| [p[q], pv[q]]);
         std::mem::swap(&mut self.scratch, &mut self.pending_y);
-        let free = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+        let total = |a: [f64; 4]| (a[0] + a[1]) + (a[2] + a[3]);
+        let free = total(acc);
+        self.pending_free = (free, total(acc_v));
         self.pending_point = Some(*point);
         let compliance =
             self.residual_at(point) + quadratic(&self.dynamic_element[point.element], &w);
@@ -816,8 +1016,6 @@ impl RailModes {
         let (yr, yi) = (&self.pending_y.re[..n], &self.pending_y.im[..n]);
         let (xr, xi) = (&mut self.eta.re[..n], &mut self.eta.im[..n]);
         let (gr, gi) = (&mut self.g_prev.re[..n], &mut self.g_prev.im[..n]);
-        let (cr, ci) = (&self.pending_shape.re[..n], &self.pending_shape.im[..n]);
-        let lambda = &self.lambda[..n];
         for q in 0..n {
             let br = w[0] * i0r[q] + w[1] * i1r[q] + w[2] * i2r[q] + w[3] * i3r[q];
             let bi = w[0] * i0i[q] + w[1] * i1i[q] + w[2] * i2i[q] + w[3] * i3i[q];
@@ -827,16 +1025,16 @@ impl RailModes {
             gi[q] = bi;
         }
         // The rail at the point, `c eta` and `c lambda eta` (the fast form of `modal`
-        // there, for the outputs).
-        let (xr, xi) = (&*xr, &*xi);
-        let y = |q: usize| (cr[q] * xr[q] - ci[q] * xi[q], cr[q] * xi[q] + ci[q] * xr[q]);
-        let d = lane_sums(n, |q| y(q).0);
-        let v = lane_sums(n, |q| {
-            let (re, im) = y(q);
-            re * lambda[q].re - im * lambda[q].im
-        });
-        let total = |a: [f64; 4]| (a[0] + a[1]) + (a[2] + a[3]);
-        self.under = Some((point, total(d), total(v)));
+        // there, for the outputs): the free response's plus the end force's, which is
+        // `Re sum c h phi_2 b f` (and with `lambda`) through the coupling interpolation.
+        let (d, v) = self.pending_free;
+        let e = point.element;
+        let c = &point.coupling;
+        self.under = Some((
+            point,
+            d + f * quadratic(&self.dynamic_element[e], c),
+            v + f * quadratic(&self.dynamic_velocity_element[e], c),
+        ));
         self.force_prev = self.force;
         self.force = f;
     }
@@ -1131,6 +1329,87 @@ impl RailModes {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::track::supports::Support;
+
+    fn relative(a: &DMatrix<C64>, b: &DMatrix<C64>) -> f64 {
+        (a - b).norm() / b.norm()
+    }
+
+    /// [`decompose`] equals the direct products of [`decompose_reference`] on the default
+    /// track's bays (both parts, waves from 0 to N/2 of 32, default and other cutoffs): the
+    /// undamped frequencies, the eigenvalues, each mode's residue `vq_p b_p` (free of the
+    /// eigenvector's scaling) and the flexibility to 1e-10 relative.
+    #[test]
+    fn decomposition_equals_the_reference() {
+        let in_phase = crate::model::track::supports::tests::bay(12);
+        let ratio: f64 = 0.5 / 0.76;
+        let anti_phase = Bay {
+            support: Support {
+                sleeper_mass: Some(141.0 / (2.0 * 0.76 * 0.76)),
+                ballast_stiffness: in_phase.support.ballast_stiffness * ratio * ratio,
+                ballast_damping: in_phase.support.ballast_damping * ratio * ratio,
+                ..in_phase.support
+            },
+            ..in_phase.clone()
+        };
+        let mut compared = 0;
+        let (mut worst, mut worst_kept) = (0.0f64, 0.0f64);
+        for bay in [in_phase, anti_phase] {
+            for m in [0usize, 1, 5, 11, 16] {
+                let mu = std::f64::consts::TAU * m as f64 / 32.0;
+                let (mass, damping, stiffness) = bay.matrices(mu);
+                for cutoff in [2.0e3, 5.0e3, 1.2e4] {
+                    let basis = BASIS_FACTOR * std::f64::consts::TAU * cutoff;
+                    let fast = decompose(&mass, &damping, &stiffness, basis).unwrap();
+                    let reference =
+                        decompose_reference(&mass, &damping, &stiffness, basis).unwrap();
+                    let case = format!("m = {m}, cutoff {cutoff} Hz");
+                    let top = reference.undamped.last().unwrap();
+                    for (a, b) in fast.undamped.iter().zip(&reference.undamped) {
+                        assert!((a - b).abs() <= 1e-10 * top, "{case}: {a} vs {b}");
+                    }
+                    assert!(
+                        relative(&fast.flexibility, &reference.flexibility) <= 1e-10,
+                        "{case}: flexibility"
+                    );
+                    assert_eq!(fast.lambda.len(), reference.lambda.len(), "{case}");
+                    let scale = reference
+                        .lambda
+                        .iter()
+                        .map(|l| l.norm())
+                        .fold(0.0, f64::max);
+                    let residue = |d: &Decomposition, p: usize| d.vq.column(p) * d.b.row(p);
+                    for (p, l) in fast.lambda.iter().enumerate() {
+                        // The same mode of the reference: the nearest eigenvalue.
+                        let (q, distance) = reference
+                            .lambda
+                            .iter()
+                            .map(|r| (r - l).norm())
+                            .enumerate()
+                            .fold((0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
+                        assert!(
+                            distance <= 1e-10 * scale,
+                            "{case}: lambda {l} ({distance:e})"
+                        );
+                        let (a, b) = (residue(&fast, p), residue(&reference, q));
+                        let error = relative(&a, &b);
+                        if l.norm() <= std::f64::consts::TAU * cutoff {
+                            worst_kept = worst_kept.max(error);
+                        }
+                        worst = worst.max(error);
+                        compared += 1;
+                    }
+                }
+            }
+        }
+        assert!(compared > 100, "{compared} modes compared");
+        eprintln!("residues: worst {worst:e}, of the kept modes {worst_kept:e}");
+        assert!(
+            worst_kept <= 1e-10,
+            "kept modes' residues differ by {worst_kept:e}"
+        );
+        assert!(worst <= 1e-8, "residues differ by {worst:e}");
+    }
 
     /// The first-order-hold weights reproduce the exact integral of a linear input, in the
     /// series and in the closed-form branch.
