@@ -44,6 +44,18 @@ pub enum IntegratorKind {
 /// Default RK4 internal step, s ([`SolverSettings::rk4_step`]).
 pub const DEFAULT_RK4_STEP: f64 = 1e-5;
 
+/// The largest step of the automatic RK4 step (`rk4_step = 0`), s: with
+/// [`SolverSettings::locate_events`] the peak normal force of the default passage and of a
+/// 0.3 mm flat at 80 km/h within 0.1 % of a converged reference (docs/performance.md,
+/// "Steps that end on the kinks").
+pub const FAST_RK4_STEP: f64 = 1.25e-4;
+
+/// The automatic RK4 step's resolution of the fastest mode: `h` at most this over the
+/// spectral radius of the Jacobian at the static equilibrium (at least `2 pi / 0.6 = 10.5`
+/// steps per period of the fastest oscillation; the default passage has 0.56 at
+/// [`FAST_RK4_STEP`], its contact resonance at 4.5e3 rad/s).
+pub const AUTO_STEP_RESOLUTION: f64 = 0.6;
+
 /// Integrator settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SolverSettings {
@@ -54,6 +66,10 @@ pub struct SolverSettings {
     /// the peak normal force of the default passage and of a 0.3 mm flat at 80 km/h within
     /// 0.1 % of a converged reference at ~600x real time (docs/performance.md, "Steps that
     /// end on the kinks"). Each communication step is split into equal steps of at most this.
+    /// `0`: automatic ([`automatic_step`]: at most [`FAST_RK4_STEP`], finer where the
+    /// fastest mode or the stability limit of the model linearised at the static
+    /// equilibrium of the parameters needs it) (at the current speed: chosen again by
+    /// [`Simulation::retune_automatic_step`] when it changes); the FMU's default.
     pub rk4_step: f64,
     /// DOPRI5 relative tolerance. Default 1e-6.
     pub relative_tolerance: f64,
@@ -127,6 +143,8 @@ impl SolverSettings {
     /// Checks the settings the chosen integrator uses; the error names the first bad one.
     pub fn validate(&self) -> Result<(), ParameterError> {
         match self.kind {
+            // 0: the automatic step.
+            IntegratorKind::Rk4 if self.rk4_step == 0.0 => {}
             IntegratorKind::Rk4 => positive(ParamId::Rk4Step, self.rk4_step)?,
             IntegratorKind::Dopri5 => {
                 non_negative(ParamId::RelativeTolerance, self.relative_tolerance)?;
@@ -152,10 +170,20 @@ impl SolverSettings {
     }
 }
 
-/// The integrator for `settings`, which must be valid and allow at least one step.
+/// The integrator for `settings`, which must be valid and allow at least one step; the
+/// automatic RK4 step starts at [`FAST_RK4_STEP`] ([`Simulation::retune_automatic_step`]
+/// sets it).
 fn checked_integrator(settings: &SolverSettings) -> Result<Integrator, ModelError> {
     settings.validate()?;
-    Integrator::new(settings).map_err(ModelError::Integrator)
+    let settings = SolverSettings {
+        rk4_step: if settings.rk4_step == 0.0 {
+            FAST_RK4_STEP
+        } else {
+            settings.rk4_step
+        },
+        ..*settings
+    };
+    Integrator::new(&settings).map_err(ModelError::Integrator)
 }
 
 /// A running simulation of the wheelset-track model.
@@ -167,6 +195,8 @@ pub struct Simulation {
     max_steps: u64,
     /// [`SolverSettings::locate_events`].
     locate_events: bool,
+    /// The RK4 step is the automatic one (`rk4_step = 0`, lumped track).
+    automatic_step: bool,
     time: f64,
     state: State,
     /// The discretely supported track and the wheelset's fixed-step scheme over it
@@ -257,6 +287,7 @@ impl Simulation {
                 integrator,
                 max_steps: settings.max_steps,
                 locate_events: settings.locate_events,
+                automatic_step: false,
                 time: start_time,
                 state,
                 track: Some(Box::new(coupling)),
@@ -265,16 +296,47 @@ impl Simulation {
         }
         let equilibrium = static_equilibrium(&mut model, start_time)?;
         let integrator = checked_integrator(settings)?;
-        Ok(Self {
+        let mut sim = Self {
             model,
             integrator,
             max_steps: settings.max_steps,
             locate_events: settings.locate_events,
+            automatic_step: settings.kind == IntegratorKind::Rk4 && settings.rk4_step == 0.0,
             time: start_time,
             state: equilibrium.state,
             track: None,
             end_derivative: EndDerivative::default(),
-        })
+        };
+        sim.retune_automatic_step()?;
+        Ok(sim)
+    }
+
+    /// With the automatic RK4 step (`rk4_step = 0`): sets the step to [`automatic_step`]
+    /// of the model linearised at the static equilibrium of its parameters
+    /// (a copy of the model at `t = 0`, distance 0, no inputs: a function of the parameters
+    /// alone, so that a restored FMU state gets the same step). Called at construction, on
+    /// restore and after a speed change; a no-op otherwise. Returns the step in use, if RK4.
+    pub fn retune_automatic_step(&mut self) -> Result<Option<f64>, ModelError> {
+        let Integrator::Rk4(rk4) = &mut self.integrator else {
+            return Ok(None);
+        };
+        if !self.automatic_step {
+            return Ok(Some(rk4.step_size()));
+        }
+        let mut canonical = self.model.clone();
+        canonical.set_distance_rolled(0.0, 0.0);
+        canonical.inputs = Inputs::default();
+        let equilibrium = static_equilibrium(&mut canonical, 0.0)?;
+        let stability = rk4_stability_at(&canonical, 0.0, &equilibrium.state, FAST_RK4_STEP)
+            .map_err(ModelError::Integrator)?;
+        let step = automatic_step(&stability);
+        rk4.set_step_size(step).map_err(ModelError::Integrator)?;
+        Ok(Some(step))
+    }
+
+    /// Whether the RK4 step is the automatic one ([`SolverSettings::rk4_step`] = 0).
+    pub fn has_automatic_step(&self) -> bool {
+        self.automatic_step
     }
 
     /// A simulation rebuilt from saved parts (a deserialized FMU state): the measured
@@ -302,6 +364,7 @@ impl Simulation {
                 integrator,
                 max_steps: settings.max_steps,
                 locate_events: settings.locate_events,
+                automatic_step: false,
                 time,
                 state,
                 track: Some(Box::new(DiscreteCoupling::from_track(track))),
@@ -309,16 +372,19 @@ impl Simulation {
             });
         }
         let integrator = checked_integrator(settings)?;
-        Ok(Self {
+        let mut sim = Self {
             model,
             integrator,
             max_steps: settings.max_steps,
             locate_events: settings.locate_events,
+            automatic_step: settings.kind == IntegratorKind::Rk4 && settings.rk4_step == 0.0,
             time,
             state,
             track: None,
             end_derivative: EndDerivative::default(),
-        })
+        };
+        sim.retune_automatic_step()?;
+        Ok(sim)
     }
 
     pub fn time(&self) -> f64 {
@@ -365,6 +431,7 @@ impl Simulation {
             state,
             track,
             end_derivative,
+            ..
         } = self;
         if let (Some(coupling), Integrator::Rk4(rk4)) = (track.as_mut(), &*integrator) {
             if !(t_end.is_finite() && time.is_finite()) {
@@ -782,6 +849,19 @@ impl Simulation {
         }
         rk4_stability_at(&self.model, self.time, &self.state, rk4.step_size()).map(Some)
     }
+}
+
+/// The automatic RK4 step for the model linearised at its static equilibrium: the
+/// smallest of [`FAST_RK4_STEP`], [`AUTO_STEP_RESOLUTION`] over the spectral radius (the
+/// fastest mode resolved as finely as in the default passage at [`FAST_RK4_STEP`], where the
+/// peak normal forces are within 0.1 %) and the suggested step of the stability check (half
+/// the limit); each bound that is not finite and positive is left out.
+pub fn automatic_step(stability: &Rk4Stability) -> f64 {
+    let resolution = AUTO_STEP_RESOLUTION / stability.spectral_radius;
+    [resolution, stability.suggested_step()]
+        .into_iter()
+        .filter(|h| h.is_finite() && *h > 0.0)
+        .fold(FAST_RK4_STEP, f64::min)
 }
 
 /// [`Rk4Stability`] of step `step` (s) for `model` linearised at `(t, x)`. Refuses a

@@ -86,6 +86,9 @@ impl Pair {
         wr.set_boolean(wv("contact.roll_rate_creepage"), true)
             .unwrap();
         wr.set_boolean(wv("contact.saturation"), false).unwrap();
+        // The monolithic reference's internal step (RK4, 1e-5 s), so that what the study
+        // measures is the coupling's error, not the subsystem integrators'.
+        wr.set_real(wv("solver.rk4_step"), 1e-5).unwrap();
         for s in [&mut wr as &mut dyn Setup, &mut ve] {
             s.setup(0.0);
         }

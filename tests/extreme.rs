@@ -458,6 +458,8 @@ fn rk4_step_needing_more_than_max_steps_is_refused_at_once() {
     // before any work, in well under a second.
     let fmu = Fmu::new("huge step");
     smooth(&fmu);
+    // Equal steps of 1e-5 s (the default is automatic, 1.25e-4 s here).
+    assert_eq!(fmu.set_real(vr("solver.rk4_step"), 1e-5), fmi2OK);
     assert_eq!(fmu.init_at(0.0), fmi2OK);
     let z0 = fmu.get_real(vr("wheel.left.z"));
     let start = std::time::Instant::now();
@@ -479,6 +481,7 @@ fn rk4_step_needing_more_than_max_steps_is_refused_at_once() {
     assert_eq!(fmu.reset(), fmi2OK);
     // The cap is a parameter: 1000 steps allow a 10 ms step (exactly 1000) but not 10.01 ms.
     smooth(&fmu);
+    assert_eq!(fmu.set_real(vr("solver.rk4_step"), 1e-5), fmi2OK);
     assert_eq!(set_int(&fmu, vr("solver.max_steps"), 1000), fmi2OK);
     assert_eq!(fmu.init_at(0.0), fmi2OK);
     assert_eq!(fmu.step(0.0, 0.01), fmi2OK, "{}", fmu.log_text());

@@ -1894,6 +1894,9 @@ fn wheelrail_model_exchange_with_rk4_reproduces_co_simulation() {
         );
     };
     let cs = wheelrail(fmi2CoSimulation);
+    // The importer's RK4 step inside Co-Simulation too (the default is automatic).
+    let step = cs.vr("solver.rk4_step");
+    assert_eq!(unsafe { (cs.api.set_real)(cs.c, &step, 1, &dt) }, fmi2OK);
     equal_steps(&cs);
     cs.init(stop);
     let steps = (stop / h).round() as usize;

@@ -335,6 +335,9 @@ fn wheelrail_rk4_through_fmi3_equals_fmi2_model_exchange_and_agrees_with_co_simu
     let vr = vr_of(info, n_left);
     let mut worst: f64 = 0.0;
     unsafe {
+        // The importer's RK4 step inside Co-Simulation too (the default is automatic).
+        let step = vr_of(info, "solver.rk4_step");
+        assert_eq!(w3::fmi3SetFloat64(c, &step, 1, &dt, 1), fmi3OK);
         assert_eq!(
             w3::fmi3EnterInitializationMode(c, 0, 0.0, 0.0, 1, stop),
             fmi3OK

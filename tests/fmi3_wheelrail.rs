@@ -467,6 +467,8 @@ fn a_discarded_step_reports_the_last_successful_time() {
         unsafe { fmi3SetInt32(fmu.c, &max_steps, 1, &10, 1) },
         fmi3OK
     );
+    let step = vr("solver.rk4_step");
+    assert_eq!(unsafe { fmi3SetFloat64(fmu.c, &step, 1, &1e-5, 1) }, fmi3OK);
     assert_eq!(fmu.init(0.0), fmi3OK);
     assert_eq!(fmu.step(0.0, 1e-4), fmi3OK, "{:?}", fmu.log());
     let (mut e, mut t, mut r, mut last) = (true, true, true, f64::NAN);

@@ -247,3 +247,124 @@ fn dopri5_segments_share_the_attempt_budget() {
     let peak = b.iter().cloned().fold(0.0, f64::max);
     assert!(max_difference(&a, &b) / peak < 1e-4);
 }
+
+fn automatic() -> SolverSettings {
+    SolverSettings {
+        rk4_step: 0.0,
+        ..SolverSettings::default()
+    }
+}
+
+fn rk4_step_of(sim: &Simulation) -> f64 {
+    match &sim.integrator {
+        Integrator::Rk4(r) => r.step_size(),
+        Integrator::Dopri5(_) => unreachable!(),
+    }
+}
+
+/// The automatic step (`rk4_step = 0`, `wheelrail::simulation::automatic_step`): at the
+/// default parameters (50 and 80 km/h) 1.25e-4 s, the setting whose peak normal forces
+/// `accuracy_cost` measures within 0.1 %; finer where the fastest mode of the linearised
+/// model is faster (a light wheelset) or its stability limit is shorter (low speed, where a
+/// fixed 1.25e-4 s would diverge). Either way a run stays finite, and the step is a function
+/// of the parameters alone (a restored simulation gets the same step).
+#[test]
+fn the_automatic_step_is_fast_where_stable_and_stable_everywhere() {
+    use wheelrail::simulation::{automatic_step, AUTO_STEP_RESOLUTION, FAST_RK4_STEP};
+    for speed in [50.0 / 3.6, 80.0 / 3.6] {
+        let p = Parameters {
+            speed,
+            ..new_flat()
+        };
+        let fast = simulation(&p, &automatic());
+        assert_eq!(rk4_step_of(&fast), FAST_RK4_STEP);
+        let s = fast.rk4_stability().unwrap();
+        assert!(FAST_RK4_STEP <= 0.5 * s.max_stable_step, "{s:?}");
+        assert!(
+            FAST_RK4_STEP * s.spectral_radius <= AUTO_STEP_RESOLUTION,
+            "{s:?}"
+        );
+    }
+    for speed in [0.1, 0.3] {
+        let slow = Parameters {
+            speed,
+            ..new_flat()
+        };
+        let mut sim = simulation(&slow, &automatic());
+        let h = rk4_step_of(&sim);
+        let stability = sim.rk4_stability().unwrap();
+        assert_eq!(h.to_bits(), automatic_step(&stability).to_bits());
+        assert!(h < FAST_RK4_STEP && h <= 0.5 * stability.max_stable_step * (1.0 + 1e-12));
+        assert!(h * stability.spectral_radius <= AUTO_STEP_RESOLUTION * (1.0 + 1e-12));
+        // A fixed 1.25e-4 s is unstable at 0.1 m/s (and refused); the automatic step runs.
+        if speed == 0.1 {
+            assert!(FAST_RK4_STEP > stability.max_stable_step);
+        }
+        sim.advance_to(0.05).unwrap();
+        assert!(sim.state().iter().all(|v| v.is_finite()));
+        // Restored from its parts, the simulation chooses the same step.
+        let restored = Simulation::restored(
+            sim.model.parameters.clone(),
+            &automatic(),
+            [None, None],
+            sim.time(),
+            *sim.state(),
+        )
+        .unwrap();
+        assert_eq!(rk4_step_of(&restored).to_bits(), h.to_bits());
+    }
+}
+
+/// The larger of the two wheels' peak normal force over the communication points, N.
+fn peak_normal_force(sim: &mut Simulation, dt: f64, t_end: f64) -> f64 {
+    let n = (t_end / dt).round() as usize;
+    (1..=n).fold(0.0, |peak: f64, k| {
+        sim.advance_to(k as f64 * dt).expect("advances");
+        let w = &sim.outputs().wheels;
+        peak.max(w[0].normal_force).max(w[1].normal_force)
+    })
+}
+
+/// Where the fastest mode is faster than the default's (a wheelset of a tenth of the
+/// default mass: contact resonance at 6.1e3 rad/s instead of 4.5e3), the automatic step is
+/// finer than 1.25e-4 s and the peak normal force over a 0.3 mm flat at 80 km/h is closer to
+/// the converged reference (RK4 at 1e-6 s): measured 1.4e-3 against 2.9e-3 with a fixed
+/// 1.25e-4 s; at the default masses both are 1.4e-4.
+#[test]
+fn the_automatic_step_follows_a_faster_contact_resonance() {
+    let mut p = Parameters {
+        speed: 80.0 / 3.6,
+        irregularity_input: IrregularityInput::Trajectory,
+        ..Parameters::default()
+    };
+    p.left.irregularity.flat_depth = 0.3e-3;
+    let mut light = p.clone();
+    light.wheelset_mass *= 0.1;
+    let t_end = 0.3;
+    let mut errors = Vec::new();
+    for params in [p, light] {
+        let base = simulation(&params, &automatic());
+        let h = rk4_step_of(&base);
+        let run = |step: f64| {
+            let mut sim = base.clone();
+            sim.integrator = Integrator::new(&rk4(step)).unwrap();
+            peak_normal_force(&mut sim, 1e-3, t_end)
+        };
+        let reference = run(1e-6);
+        let automatic = peak_normal_force(&mut base.clone(), 1e-3, t_end);
+        let fixed = run(1.25e-4);
+        errors.push((
+            h,
+            (automatic - reference).abs() / reference,
+            (fixed - reference).abs() / reference,
+        ));
+    }
+    let [(h0, auto0, fixed0), (h1, auto1, fixed1)] = errors[..] else {
+        unreachable!()
+    };
+    assert_eq!(h0, 1.25e-4);
+    assert_eq!(auto0, fixed0);
+    assert!(auto0 < 1e-3, "{errors:?}");
+    assert!(h1 < 0.85 * 1.25e-4, "{errors:?}");
+    assert!(auto1 < 0.6 * fixed1 && auto1 < 2e-3, "{errors:?}");
+}

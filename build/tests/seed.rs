@@ -81,10 +81,13 @@ fn the_seed_settings_run_as_the_same_values_given_by_name() {
         );
     }
     let seed = run(assignments);
+    // The seed's contact formulation and its solver (equal RK4 steps of 1e-5 s).
     let by_name = run([
         "contact.irregularity_input=0",
         "contact.roll_rate_creepage=true",
         "contact.saturation=false",
+        "solver.rk4_step=1e-5",
+        "solver.locate_events=false",
     ]
     .iter()
     .map(|s| parse_assignment(s).unwrap())

@@ -20,7 +20,7 @@ use wheelrail::model::hertz::HertzContact;
 use wheelrail::model::outputs::Outputs;
 use wheelrail::model::params::{Parameters, StaticLoads, TrackModelKind};
 use wheelrail::model::system::{Inputs, STATES};
-use wheelrail::simulation::{Simulation, SolverSettings};
+use wheelrail::simulation::{Integrator, Simulation, SolverSettings};
 use wheelrail::solver::SolverError;
 
 pub mod errors;
@@ -72,7 +72,11 @@ impl Default for Config {
     fn default() -> Self {
         Self {
             parameters: Parameters::default(),
-            solver: SolverSettings::default(),
+            // The automatic RK4 step (docs/performance.md, "Steps that end on the kinks").
+            solver: SolverSettings {
+                rk4_step: 0.0,
+                ..SolverSettings::default()
+            },
             profile_files: DEFAULT_PROFILE_FILES.map(String::from),
             hertz_override: [[0.0; 3]; 2],
             given_static_loads: [0.0; 2],
@@ -621,13 +625,14 @@ impl CoSimSlave for WheelRailSlave {
         if let Err(e) = result {
             let message = match e {
                 SolverError::TooManySteps { max_steps, target } => {
-                    stability::too_many_steps_message(
-                        &self.config.solver,
-                        max_steps,
-                        start,
-                        target,
-                        reached,
-                    )
+                    // The step in use (the automatic one is chosen at initialization).
+                    let mut settings = self.config.solver;
+                    if let Some(Integrator::Rk4(rk4)) =
+                        self.simulation.as_ref().map(|s| &s.integrator)
+                    {
+                        settings.rk4_step = rk4.step_size();
+                    }
+                    stability::too_many_steps_message(&settings, max_steps, start, target, reached)
                 }
                 e => format!("integration stopped at t = {reached} s: {e}"),
             };

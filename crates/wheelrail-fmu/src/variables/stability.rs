@@ -2,7 +2,7 @@
 //! step that needs more internal steps than `solver.max_steps`.
 
 use fmi2_export::slave::{Log, Severity, SlaveError, StepFailure};
-use wheelrail::simulation::{IntegratorKind, SolverSettings};
+use wheelrail::simulation::{Integrator, IntegratorKind, SolverSettings};
 
 use super::errors::FmiNames;
 use super::WheelRailSlave;
@@ -18,6 +18,19 @@ impl WheelRailSlave {
         &mut self,
         log: &mut dyn Log,
     ) -> Result<(), SlaveError> {
+        let sim = self.ensure_simulation()?;
+        if sim.has_automatic_step() {
+            if let Integrator::Rk4(rk4) = &sim.integrator {
+                log.log(
+                    Severity::Info,
+                    "logSolver",
+                    &format!(
+                        "solver.rk4_step = 0 (automatic): RK4 steps of at most {:.4e} s",
+                        rk4.step_size()
+                    ),
+                );
+            }
+        }
         let stability = self
             .ensure_simulation()?
             .checked_rk4_stability()
@@ -64,11 +77,23 @@ impl WheelRailSlave {
     /// (FMI 2.0, 2.1.3).
     pub(super) fn recheck_rk4_before_step(&mut self) -> Result<(), StepFailure> {
         let checked = self.rk4_stable_at_speed;
-        let Some(sim) = self.simulation.as_ref() else {
+        let Some(sim) = self.simulation.as_mut() else {
             return Ok(());
         };
         if checked == Some(sim.model.speed()) {
             return Ok(());
+        }
+        // The automatic step is chosen again for the new speed.
+        if let Err(e) = sim.retune_automatic_step() {
+            return Err(StepFailure::Discard {
+                last_successful_time: sim.time(),
+                message: format!(
+                    "step refused at t = {} s (no integration done): the automatic RK4 step \
+                     could not be chosen at vehicle.speed = {} m/s: {e}",
+                    sim.time(),
+                    sim.model.speed()
+                ),
+            });
         }
         // Bounded, and refused before it starts on a non-finite state or Jacobian.
         let stability = sim

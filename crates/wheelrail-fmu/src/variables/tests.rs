@@ -107,6 +107,8 @@ fn serialized_state_round_trips_and_continues_bit_identically() {
 #[test]
 fn forged_states_are_refused_whole() {
     let mut a = WheelRailSlave::instantiate(Some(resources())).unwrap();
+    // A value found once in the state (the default 0, automatic, is not).
+    a.set_real(named("solver.rk4_step"), 1.234_567e-5).unwrap();
     let bytes = a.save_state();
     let step = a.config().solver.rk4_step.to_le_bytes();
     let at = bytes.windows(8).position(|w| w == step).unwrap();
