@@ -241,6 +241,29 @@ fn main() {
                 peak_ref[0],
                 peak_ref[1]
             );
+            // The FMU's default, the automatic step (`rk4_step = 0`): the step it chooses
+            // here (its row is the fixed step's) and the set-up it adds.
+            let automatic = SolverSettings {
+                rk4_step: 0.0,
+                ..SolverSettings::default()
+            };
+            let set_up = |settings: &SolverSettings| {
+                let t0 = cpu_time();
+                let sim = Simulation::new(p.clone(), settings, Some(resources.as_path()), 0.0)
+                    .expect("builds");
+                (cpu_time() - t0, sim)
+            };
+            let (fixed_cpu, _) = set_up(&SolverSettings::default());
+            let (automatic_cpu, sim) = set_up(&automatic);
+            if let Integrator::Rk4(r) = &sim.integrator {
+                println!(
+                    "automatic RK4 step (solver.rk4_step = 0): {:e} s; set-up {:.2} ms \
+                     (fixed step: {:.2} ms)",
+                    r.step_size(),
+                    1e3 * automatic_cpu,
+                    1e3 * fixed_cpu
+                );
+            }
             println!(
                 "| method | peak N_L error | peak N_R error | max error / peak N | CPU ms per \
                  simulated s | real-time factor | RHS per simulated s | steps | rejected |"

@@ -95,6 +95,9 @@ def rest_position(wheelrail_fmu, vehicle_fmu):
     ve = Fmu(vehicle_fmu, "vehicle")
     try:
         wr.slave.setInteger([wr.vr["coupling.mode"]], [1])
+        # RK4 at the monolithic reference's 1e-5 s inside WheelRail (the default step is
+        # automatic, 1.25e-4 s): the comparison then measures the coupling's error.
+        wr.slave.setReal([wr.vr["solver.rk4_step"]], [1e-5])
         for f in (wr, ve):
             f.slave.setupExperiment(startTime=0.0)
             f.slave.enterInitializationMode()
@@ -151,6 +154,9 @@ def cosimulate(wheelrail_fmu, vehicle_fmu, step=2e-4, stop=0.1, interpolate=True
     ve = Fmu(vehicle_fmu, "vehicle")
     try:
         wr.slave.setInteger([wr.vr["coupling.mode"]], [1])
+        # RK4 at the monolithic reference's 1e-5 s inside WheelRail (the default step is
+        # automatic, 1.25e-4 s): the comparison then measures the coupling's error.
+        wr.slave.setReal([wr.vr["solver.rk4_step"]], [1e-5])
         for f in (wr, ve):
             f.slave.setupExperiment(startTime=0.0)
             f.slave.enterInitializationMode()

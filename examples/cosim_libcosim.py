@@ -106,6 +106,7 @@ def _execution_from_api(wheelrail_fmu, vehicle_fmu, step):
     wr = execution.add_local_slave(CosimLocalSlave(fmu_path=str(wheelrail_fmu), instance_name="wheelrail"))
     ve = execution.add_local_slave(CosimLocalSlave(fmu_path=str(vehicle_fmu), instance_name="vehicle"))
     execution.integer_initial_value(wr, vr_w["coupling.mode"], 1)
+    execution.real_initial_value(wr, vr_w["solver.rk4_step"], 1e-5)  # the reference's RK4 step
     for i, side in enumerate(("left", "right")):
         execution.real_initial_value(ve, vr_v[f"init.bogie.{side}.z"], rest["vehicle"][i])
         execution.real_initial_value(wr, vr_w[f"bogie.{side}.z"], rest["wheelrail"][i])

@@ -200,6 +200,7 @@ struct Refs {
     wr_n: [u32; 2],
     wr_k: [u32; 1],
     wr_mode: u32,
+    wr_step: u32,
     ve_z: [u32; 2],
     ve_v: [u32; 2],
     ve_f: [u32; 2],
@@ -218,6 +219,7 @@ impl Refs {
             wr_n: w("contact.left.N", "contact.right.N")?,
             wr_k: [vr(wr, "suspension.stiffness")?],
             wr_mode: vr(wr, "coupling.mode")?,
+            wr_step: vr(wr, "solver.rk4_step")?,
             ve_z: v("bogie.left.z", "bogie.right.z")?,
             ve_v: v("bogie.left.v", "bogie.right.v")?,
             ve_f: v("suspension.left.F", "suspension.right.F")?,
@@ -240,6 +242,9 @@ fn cosimulate(
     let mut wr = RawSlave::instantiate(wr_import, "wheelrail")?;
     let mut ve = RawSlave::instantiate(ve_import, "vehicle")?;
     wr.set_integer(&[r.wr_mode], &[1])?;
+    // The reference's RK4 step inside WheelRail (the default is automatic, 1.25e-4 s), so
+    // that the comparison measures the coupling's error, not the subsystem integrator's.
+    wr.set_real(&[r.wr_step], &[1e-5])?;
     for s in [&mut wr, &mut ve] {
         s.setup(0.0)?;
         s.enter_initialization()?;

@@ -62,7 +62,8 @@ def cosimulate(wheelrail_fmu, vehicle_fmu, step=2e-4, stop=0.1):
             for q in ("z", "v"):
                 ss.make_real_connection(f"vehicle::bogie.{side}.{q}", f"wheelrail::bogie.{side}.{q}")
             ss.make_real_connection(f"wheelrail::suspension.{side}.F", f"vehicle::suspension.{side}.F")
-        initial = {"wheelrail::coupling.mode": 1}
+        # RK4 at the monolithic reference's 1e-5 s inside WheelRail (the default is automatic).
+        initial = {"wheelrail::coupling.mode": 1, "wheelrail::solver.rk4_step": 1e-5}
         for i, side in enumerate(("left", "right")):
             initial[f"vehicle::init.bogie.{side}.z"] = float(rest["vehicle"][i])
             initial[f"wheelrail::bogie.{side}.z"] = float(rest["wheelrail"][i])

@@ -35,9 +35,10 @@ OUTPUTS_WHEELRAIL = ["contact.left.N", "contact.right.N"]
 OUTPUTS_BALL = ["h", "v"]
 
 SETTINGS = [
-    ("default (RK4, h = 1e-5 s)", {}),
+    ("default (RK4, automatic step: 1.25e-4 s here)", {}),
+    ("RK4, h = 1e-5 s (the seed's step)", {"solver.rk4_step": 1e-5}),
     ("RK4, h = 1e-4 s", {"solver.rk4_step": 1e-4}),
-    ("RK4, h = 1.25e-4 s (0.1 % on the peaks)", {"solver.rk4_step": 1.25e-4}),
+    ("RK4, h = 1.25e-4 s fixed (0.1 % on the peaks)", {"solver.rk4_step": 1.25e-4}),
     ("DOPRI5, rtol = 1e-4", {"solver.method": 2, "solver.relative_tolerance": 1e-4}),
     ("DOPRI5, rtol = 1e-3", {"solver.method": 2, "solver.relative_tolerance": 1e-3}),
 ]

@@ -12,7 +12,8 @@
 
   Algorithm: libcosim's fixed step, Jacobi with zero-order hold, H = 2e-4 s.
 
-  Initial values: WheelRail in coupled mode (coupling.mode = 1), and the coupled rest
+  Initial values: WheelRail in coupled mode (coupling.mode = 1) with RK4 at 1e-5 s inside
+  (the monolithic reference's step; the FMU's default step is automatic), and the coupled rest
   position, the bogie's upper ends z (m) at which WheelRail's suspension forces hold the
   vehicle at rest (the fixed point of docs/coupling.md, section 3, which libcosim cannot
   run itself; computed by rest_position in examples/cosim_fmpy.py for the default
@@ -34,6 +35,7 @@
         <Simulator name="wheelrail" source="../../target/fmu/WheelRail.fmu">
             <InitialValues>
                 <InitialValue variable="coupling.mode"><Integer value="1"/></InitialValue>
+                <InitialValue variable="solver.rk4_step"><Real value="1e-05"/></InitialValue>
                 <InitialValue variable="bogie.left.z"><Real value="-0.04016606318818307"/></InitialValue>
                 <InitialValue variable="bogie.right.z"><Real value="-0.04014944922631317"/></InitialValue>
                 <InitialValue variable="bogie.left.v"><Real value="0.0"/></InitialValue>

@@ -998,6 +998,13 @@ impl WheelsetTrack {
         )
     }
 
+    /// Force of the rail pad of side `i` on the sleeper at state `x`, N (upward on the
+    /// sleeper): the first part of [`Self::forces`]' `pad_on_sleeper`, without the rest
+    /// of the force assembly.
+    pub fn pad_on_sleeper(&self, i: usize, x: &State) -> f64 {
+        self.pad_and_ballast(i, x).0
+    }
+
     /// The track's accelerations `[z_rL'', z_rR'', z_s'', phi_s'']` under the normal
     /// contact forces (down on the rails), from the pad and ballast forces (rails: seed eq.
     /// 13-14; sleeper: eq. 18-20 as one rigid body).

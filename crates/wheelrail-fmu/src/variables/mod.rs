@@ -296,7 +296,7 @@ impl WheelRailSlave {
         };
         match &sim.track {
             Some(coupling) => coupling.sleeper().rail_seat_loads[i],
-            None => -sim.model.forces(sim.time(), sim.state()).pad_on_sleeper[i],
+            None => -sim.model.pad_on_sleeper(i, sim.state()),
         }
     }
 
@@ -367,7 +367,11 @@ impl WheelRailSlave {
         if let Some(k) = sim.state().iter().position(|v| !v.is_finite()) {
             return Some(format!("state variable x[{k}] = {}", sim.state()[k]));
         }
-        if outputs_finite(&self.out()) {
+        // The outputs outside `Outputs` too (the sleeper's support forces, the rail at the
+        // observation point): a linear combination of finite states can still overflow.
+        let extra_finite = (0..2)
+            .all(|i| self.support_force(i).is_finite() && self.rail_observation(i).is_finite());
+        if outputs_finite(&self.out()) && extra_finite {
             return None;
         }
         TABLE.rows().iter().find_map(|r| match r.real_getter() {

@@ -363,3 +363,39 @@ fn every_discrete_track_field_names_a_parameter_row() {
         assert_eq!(row.meta.causality, Causality::Parameter, "{name}");
     }
 }
+
+/// An output outside the fast check's `Outputs` (the sleeper's support force, computed from
+/// the pad) that is not finite while every state variable and every `Outputs` field is
+/// finite is still caught after a step, and named.
+#[test]
+fn a_non_finite_support_force_is_caught_and_named() {
+    use wheelrail::model::system::Z_S;
+    let mut a = WheelRailSlave::instantiate(Some(resources())).unwrap();
+    for side in ["left", "right"] {
+        a.set_string(named(&format!("wheel.{side}.profile_file")), "")
+            .unwrap();
+    }
+    a.setup_experiment(None, 0.0, None).unwrap();
+    a.exit_initialization_mode(&mut NoLog).unwrap();
+    assert_eq!(a.first_non_finite(), None);
+    let sim = a.simulation.as_ref().unwrap();
+    let mut x = *sim.state();
+    // Finite, but the pad force k_rz (z_r - z_seat) overflows to infinity.
+    x[Z_S] = 1e305;
+    let forged = Simulation::restored(
+        sim.model.parameters.clone(),
+        &a.config.solver,
+        [None, None],
+        sim.time(),
+        x,
+    )
+    .unwrap();
+    assert!(forged.state().iter().all(|v| v.is_finite()));
+    assert!(outputs_finite(&forged.outputs()));
+    a.simulation = Some(forged);
+    a.cached = None;
+    let what = a
+        .first_non_finite()
+        .expect("the support force is not finite");
+    assert!(what.contains("sleeper.left.support_force"), "{what}");
+}
