@@ -175,6 +175,8 @@ def cosimulate3(wheelrail_fmu, vehicle_fmu, step, stop):
     ve = Fmu3(vehicle_fmu, "vehicle")
     try:
         wr.slave.setInt32([wr.vr["coupling.mode"]], [1])
+        # The same RK4 step as cosim_fmpy's master (the monolithic reference's 1e-5 s).
+        wr.slave.setFloat64([wr.vr["solver.rk4_step"]], [1e-5])
         for f in (wr, ve):
             f.slave.enterInitializationMode(startTime=0.0)
         iterations = cosim.initialize(wr, ve)

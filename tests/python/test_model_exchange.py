@@ -45,7 +45,10 @@ def _peaks(result):
 
 def test_model_exchange_cvode_agrees_with_co_simulation_rk4(fmu):
     start = time.process_time()
-    cs = simulate_fmu(fmu, fmi_type="CoSimulation", output_interval=INTERVAL, output=FORCES)
+    # Co-Simulation at RK4 1e-5 s (the automatic default, 1.25e-4 s, is within 0.1 % on
+    # the peaks but ~1e-3 of the peak on the whole history: more than this test allows).
+    cs = simulate_fmu(fmu, fmi_type="CoSimulation", output_interval=INTERVAL, output=FORCES,
+                      start_values={"solver.rk4_step": 1e-5})
     cs_cpu = time.process_time() - start
     start = time.process_time()
     me = simulate_fmu(fmu, fmi_type="ModelExchange", solver="CVode", relative_tolerance=RTOL,
