@@ -313,8 +313,9 @@ impl Simulation {
 
     /// With the automatic RK4 step (`rk4_step = 0`): sets the step to [`automatic_step`]
     /// of the model linearised at the static equilibrium of its parameters
-    /// (a copy of the model at `t = 0`, distance 0, no inputs: a function of the parameters
-    /// alone, so that a restored FMU state gets the same step). Called at construction, on
+    /// (the model at `t = 0`, distance 0, no inputs, its own time, distance, inputs and
+    /// suspension reference put back after: a function of the parameters alone, so that a
+    /// restored FMU state gets the same step). Called at construction, on
     /// restore and after a speed change; a no-op otherwise. Returns the step in use, if RK4.
     pub fn retune_automatic_step(&mut self) -> Result<Option<f64>, ModelError> {
         let Integrator::Rk4(rk4) = &mut self.integrator else {
@@ -323,13 +324,26 @@ impl Simulation {
         if !self.automatic_step {
             return Ok(Some(rk4.step_size()));
         }
-        let mut canonical = self.model.clone();
-        canonical.set_distance_rolled(0.0, 0.0);
-        canonical.inputs = Inputs::default();
-        let equilibrium = static_equilibrium(&mut canonical, 0.0)?;
-        let stability = rk4_stability_at(&canonical, 0.0, &equilibrium.state, FAST_RK4_STEP)
-            .map_err(ModelError::Integrator)?;
-        let step = automatic_step(&stability);
+        // In place, without a copy of the model (its trajectories are ~130 kB a wheel):
+        // the equilibrium changes only the suspension reference, which is put back with
+        // the distance and the inputs whatever the outcome.
+        let model = &mut self.model;
+        let saved = (
+            model.distance_reference(),
+            model.inputs,
+            model.suspension_reference,
+        );
+        model.set_distance_rolled(0.0, 0.0);
+        model.inputs = Inputs::default();
+        let stability = static_equilibrium(model, 0.0).and_then(|equilibrium| {
+            rk4_stability_at(model, 0.0, &equilibrium.state, FAST_RK4_STEP)
+                .map_err(ModelError::Integrator)
+        });
+        let ((s0, t0), inputs, reference) = saved;
+        model.set_distance_rolled(t0, s0);
+        model.inputs = inputs;
+        model.suspension_reference = reference;
+        let step = automatic_step(&stability?);
         rk4.set_step_size(step).map_err(ModelError::Integrator)?;
         Ok(Some(step))
     }

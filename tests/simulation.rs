@@ -302,6 +302,14 @@ fn the_automatic_step_is_fast_where_stable_and_stable_everywhere() {
         }
         sim.advance_to(0.05).unwrap();
         assert!(sim.state().iter().all(|v| v.is_finite()));
+        // Choosing again (as after a speed change) solves the equilibrium on the model in
+        // place and puts back what it changes: the same step, distance and reference.
+        let before = (sim.model.distance_reference(), sim.model.suspension_reference);
+        assert_eq!(sim.retune_automatic_step().unwrap(), Some(h));
+        assert_eq!(
+            (sim.model.distance_reference(), sim.model.suspension_reference),
+            before
+        );
         // Restored from its parts, the simulation chooses the same step.
         let restored = Simulation::restored(
             sim.model.parameters.clone(),
