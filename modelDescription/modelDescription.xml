@@ -78,7 +78,7 @@
   <DefaultExperiment startTime="0" stopTime="0.5" tolerance="1e-6" stepSize="0.0001"/>
   <ModelVariables>
     <!-- index 1 -->
-    <ScalarVariable name="vehicle.speed" valueReference="1" description="Forward speed v (seed: v). Tunable: may change between steps; the distance rolled stays continuous. The creep damping of the roll grows as 1/v: the RK4 stability constraint (see solver.rk4_step) bounds the speed from below for a given step (0.013 m/s at the default 1e-5 s, 0.16 m/s at 1.25e-4 s)." causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="vehicle.speed" valueReference="1" description="Forward speed v (seed: v). Tunable: may change between steps; the distance rolled stays continuous. The creep damping of the roll grows as 1/v: the RK4 stability constraint (see solver.rk4_step) bounds the speed from below for a fixed step (0.013 m/s at 1e-5 s, 0.16 m/s at 1.25e-4 s); the automatic step (the default) is chosen again for the new speed before the next step." causality="parameter" variability="tunable" initial="exact">
       <Real unit="m/s" min="0.1" max="40" start="13.88888888888889"/>
     </ScalarVariable>
     <!-- index 2 -->
@@ -238,7 +238,7 @@
       <Real unit="s" min="1e-8" max="1" start="0.001"/>
     </ScalarVariable>
     <!-- index 41 -->
-    <ScalarVariable name="solver.max_steps" valueReference="85" description="Cap on internal integrator steps per fmi2DoStep (RK4: refused before any work if more equal steps are needed, or more trajectory corners lie inside; each corner adds one step, each located contact change at most nine, at most 64 changes per step; DOPRI5: attempts, the step stops at the last accepted point). Beyond it fmi2DoStep returns fmi2Discard, so that a tiny adaptive step or a huge communication step cannot hang the host. Default 10^6: a 10 s step at the default RK4 step, ~1 s of CPU." causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="solver.max_steps" valueReference="85" description="Cap on internal integrator steps per fmi2DoStep (RK4: refused before any work if more equal steps are needed, or more trajectory corners lie inside; each corner adds one step, each located contact change at most nine, at most 64 changes per step; DOPRI5: attempts, the step stops at the last accepted point). Beyond it fmi2DoStep returns fmi2Discard, so that a tiny adaptive step or a huge communication step cannot hang the host. Default 10^6: a 10 s step at RK4 steps of 1e-5 s (125 s at the automatic step&apos;s 1.25e-4 s), ~1 s of CPU." causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="2147483647" start="1000000"/>
     </ScalarVariable>
     <!-- index 42 -->

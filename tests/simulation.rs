@@ -304,10 +304,16 @@ fn the_automatic_step_is_fast_where_stable_and_stable_everywhere() {
         assert!(sim.state().iter().all(|v| v.is_finite()));
         // Choosing again (as after a speed change) solves the equilibrium on the model in
         // place and puts back what it changes: the same step, distance and reference.
-        let before = (sim.model.distance_reference(), sim.model.suspension_reference);
+        let before = (
+            sim.model.distance_reference(),
+            sim.model.suspension_reference,
+        );
         assert_eq!(sim.retune_automatic_step().unwrap(), Some(h));
         assert_eq!(
-            (sim.model.distance_reference(), sim.model.suspension_reference),
+            (
+                sim.model.distance_reference(),
+                sim.model.suspension_reference
+            ),
             before
         );
         // Restored from its parts, the simulation chooses the same step.

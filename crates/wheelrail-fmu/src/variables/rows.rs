@@ -234,7 +234,7 @@ fn declare(t: &mut Rows<WheelRailSlave>) {
     t.state_version(4);
 
     // ---------------------------------------------------------------- parameters
-    t.real(1, "vehicle.speed", "Forward speed v (seed: v). Tunable: may change between steps; the distance rolled stays continuous. The creep damping of the roll grows as 1/v: the RK4 stability constraint (see solver.rk4_step) bounds the speed from below for a given step (0.013 m/s at the default 1e-5 s, 0.16 m/s at 1.25e-4 s).")
+    t.real(1, "vehicle.speed", "Forward speed v (seed: v). Tunable: may change between steps; the distance rolled stays continuous. The creep damping of the roll grows as 1/v: the RK4 stability constraint (see solver.rk4_step) bounds the speed from below for a fixed step (0.013 m/s at 1e-5 s, 0.16 m/s at 1.25e-4 s); the automatic step (the default) is chosen again for the new speed before the next step.")
         .tunable().model_param(ParamId::Speed).unit("m/s").range(0.1, 40.0)
         .source("Barcelona metro service speed, 50 km/h (docs/parameters.md, section 1)")
         .get(|s| s.config.parameters.speed)
@@ -372,7 +372,7 @@ fn declare(t: &mut Rows<WheelRailSlave>) {
     t.real(84, "solver.max_step", "DOPRI5 largest internal step.")
         .parameter().model_param(ParamId::MaxStep).unit("s").range(1e-8, 1.0).source("default 1e-3 s")
         .access(config!(solver.max_step));
-    t.integer(85, "solver.max_steps", "Cap on internal integrator steps per fmi2DoStep (RK4: refused before any work if more equal steps are needed, or more trajectory corners lie inside; each corner adds one step, each located contact change at most nine, at most 64 changes per step; DOPRI5: attempts, the step stops at the last accepted point). Beyond it fmi2DoStep returns fmi2Discard, so that a tiny adaptive step or a huge communication step cannot hang the host. Default 10^6: a 10 s step at the default RK4 step, ~1 s of CPU.")
+    t.integer(85, "solver.max_steps", "Cap on internal integrator steps per fmi2DoStep (RK4: refused before any work if more equal steps are needed, or more trajectory corners lie inside; each corner adds one step, each located contact change at most nine, at most 64 changes per step; DOPRI5: attempts, the step stops at the last accepted point). Beyond it fmi2DoStep returns fmi2Discard, so that a tiny adaptive step or a huge communication step cannot hang the host. Default 10^6: a 10 s step at RK4 steps of 1e-5 s (125 s at the automatic step's 1.25e-4 s), ~1 s of CPU.")
         .parameter().model_param(ParamId::MaxSteps).range(1, i32::MAX).source("our choice (docs/parameters.md, section 1)")
         .get(|s| s.config.solver.max_steps.min(i32::MAX as u64) as i32)
         .set(|s, v| s.set_fixed(|c| c.solver.max_steps = v.max(1) as u64));
