@@ -399,3 +399,39 @@ fn a_non_finite_support_force_is_caught_and_named() {
         .expect("the support force is not finite");
     assert!(what.contains("sleeper.left.support_force"), "{what}");
 }
+
+/// With the automatic RK4 step (the default) and a speed change during the run (to 0.2
+/// m/s, where the step shrinks below 1.25e-4 s), a saved state restored into a new
+/// instance steps on bit-identically: the step is a function of the parameters alone.
+#[test]
+fn automatic_step_after_a_speed_change_restores_bit_identically() {
+    let mut a = WheelRailSlave::instantiate(Some(resources())).unwrap();
+    assert_eq!(a.config().solver.rk4_step, 0.0, "the default is automatic");
+    a.setup_experiment(None, 0.0, None).unwrap();
+    a.exit_initialization_mode(&mut NoLog).unwrap();
+    a.do_step(0.01, &mut NoLog).unwrap();
+    let step_of = |s: &WheelRailSlave| match &s.simulation.as_ref().unwrap().integrator {
+        wheelrail::simulation::Integrator::Rk4(r) => r.step_size(),
+        wheelrail::simulation::Integrator::Dopri5(_) => unreachable!(),
+    };
+    assert_eq!(step_of(&a), wheelrail::simulation::FAST_RK4_STEP);
+    a.set_real(named("vehicle.speed"), 0.2).unwrap();
+    a.do_step(0.02, &mut NoLog).unwrap();
+    let slow = step_of(&a);
+    assert!(slow < wheelrail::simulation::FAST_RK4_STEP, "{slow}");
+    let bytes = a.save_state();
+    let mut b = WheelRailSlave::instantiate(None).unwrap();
+    b.restore_state(&bytes).unwrap();
+    assert_eq!(step_of(&b).to_bits(), slow.to_bits());
+    for t in [0.03, 0.04] {
+        a.do_step(t, &mut NoLog).unwrap();
+        b.do_step(t, &mut NoLog).unwrap();
+    }
+    for name in ["contact.left.N", "wheel.left.z", "track.distance"] {
+        let (x, y) = (
+            a.get_real(named(name)).unwrap(),
+            b.get_real(named(name)).unwrap(),
+        );
+        assert_eq!(x.to_bits(), y.to_bits(), "{name}: {x} vs {y}");
+    }
+}
